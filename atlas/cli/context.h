@@ -1,0 +1,48 @@
+// What every sub-command shares: the common options (--threads, --quiet, --json), the progress
+// bar on stderr, and how results reach stdout. The CLI is the only place that prints.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "atlas/core/parallel.h"
+#include "atlas/core/progress.h"
+
+namespace cryoatlas::cli {
+
+struct Context {
+    int threads = 0;     ///< 0 = all cores
+    bool quiet = false;  ///< no progress bar, no info messages
+    bool json = false;   ///< one JSON document on stdout and nothing else there
+
+    /// The progress reporter for this run: a terminal bar when stderr is a terminal and not
+    /// --quiet, else silent.
+    Progress& progress();
+    /// Applies --threads for the rest of the process (call once the options are parsed).
+    void applyThreads();
+    /// Human message to stderr (dropped under --quiet).
+    void info(const std::string& message) const;
+    /// Prints a result: the JSON document under --json, else the text.
+    void result(const nlohmann::json& doc, const std::string& text) const;
+
+private:
+    std::unique_ptr<Progress> mProgress;
+    std::unique_ptr<ThreadLimit> mLimit;
+};
+
+/// Adds --threads (when `computes`), --quiet and --json to a sub-command.
+void addCommonOptions(CLI::App& command, Context& ctx, bool computes, bool json = true);
+
+/// Registers each sub-command on the application.
+void addInitCommand(CLI::App& app, Context& ctx);
+void addIngestCommand(CLI::App& app, Context& ctx);
+void addRegisterCommand(CLI::App& app, Context& ctx);
+void addInfoCommand(CLI::App& app, Context& ctx);
+void addSliceCommand(CLI::App& app, Context& ctx);
+void addPhantomCommand(CLI::App& app, Context& ctx);
+void addDemoCommand(CLI::App& app, Context& ctx);
+
+}  // namespace cryoatlas::cli

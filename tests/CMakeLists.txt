@@ -1,0 +1,27 @@
+include(GoogleTest)
+
+# One test executable per module: tests/<module>/*_test.cpp. Each test binary knows where the
+# repository and the real data live (CRYOATLAS_DATA overrides the data path at run time).
+function(cryoatlas_test_suite module)
+    file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
+    if(NOT _sources)
+        return()
+    endif()
+    set(_target cryoatlas_${module}_tests)
+    add_executable(${_target} ${_sources})
+    target_compile_options(${_target} PRIVATE ${CRYOATLAS_WARNINGS})
+    target_include_directories(${_target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(${_target} PRIVATE
+        CRYOATLAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+        CRYOATLAS_BINARY="$<TARGET_FILE:cryoatlas>")
+    target_link_libraries(${_target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+    if(module STREQUAL "cli")
+        add_dependencies(${_target} cryoatlas)
+    endif()
+    gtest_discover_tests(${_target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
+endfunction()
+
+cryoatlas_test_suite(core cryoatlas::core)
+cryoatlas_test_suite(ingest cryoatlas::ingest)
+cryoatlas_test_suite(store cryoatlas::store SQLite::SQLite3)
+cryoatlas_test_suite(cli cryoatlas::core cryoatlas::ingest nlohmann_json::nlohmann_json)
