@@ -1,0 +1,467 @@
+// NRRD (teem, http://teem.sourceforge.net/nrrd/format.html). The header is "NRRD000N", then
+// "field: value" lines, comments ("#") and key/value pairs ("key:=value") up to a blank line;
+// attached data follows it, a detached header names its data with "data file:". The reader maps
+// the layout fields (type, dimension, sizes, kinds, endian, encoding, byte skip) to a RawLayout and
+// the orientation fields ("space directions" + "space origin", else "spacings") to a Geometry, and
+// leaves decoding to raw_decode. Fields that do not change the voxels (content, labels, units,
+// thicknesses, ...) are ignored. The writer emits the subset that the reader and teem/3D Slicer/ITK
+// all agree on; the registration of a Geometry has no NRRD field and is not written.
+#include "ingest/nrrd.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <set>
+
+#include "atlas/core/error.h"
+#include "atlas/core/text.h"
+#include "ingest/compression.h"
+#include "ingest/raw_decode.h"
+
+namespace cryoatlas::ingest {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr size_t kMaxHeaderBytes = size_t(1) << 20;
+constexpr int64_t kMaxSize = int64_t(1) << 40;
+
+struct NrrdHeader {
+    std::string file;                           // for messages
+    std::map<std::string, std::string> fields;  // normalized name -> value
+    bool ended = false;                         // a blank line ended the header
+    size_t dataOffset = 0;                      // attached data starts here
+
+    const std::string* get(const std::string& name) const {
+        const auto it = fields.find(name);
+        return it == fields.end() ? nullptr : &it->second;
+    }
+    std::string what(const std::string& field) const {
+        return file + ": NRRD field '" + field + "'";
+    }
+};
+
+// Field names are compared without case and spaces: "data file" == "datafile".
+std::string normalizeField(std::string_view name) {
+    std::string out;
+    for (char c : text::lower(name))
+        if (c != ' ' && c != '\t') out += c;
+    return out;
+}
+
+NrrdHeader parseHeader(const std::string& text, const std::string& file, uint64_t fileBytes) {
+    NrrdHeader h;
+    h.file = file;
+    std::string_view line;
+    size_t pos = nextLine(text, 0, line);
+    if (pos == std::string_view::npos || line.size() != 8 || line.substr(0, 7) != "NRRD000" ||
+        line[7] < '1' || line[7] > '5')
+        throw InputError(file + ": not a NRRD file (the first line must be NRRD0001 to NRRD0005)");
+    int lineNo = 1;
+    for (;;) {
+        const size_t next = nextLine(text, pos, line);
+        if (next == std::string_view::npos) break;
+        ++lineNo;
+        if (line.empty()) {
+            h.ended = true;
+            h.dataOffset = next;
+            return h;
+        }
+        pos = next;
+        if (line.front() == '#') continue;
+        if (line.find(":=") != std::string_view::npos) continue;  // key/value pair
+        const size_t colon = line.find(':');
+        if (colon == std::string_view::npos)
+            throw InputError(file + ": header line " + std::to_string(lineNo) + " ('" +
+                             std::string(line.substr(0, 60)) + "') is not 'field: value'");
+        const std::string name = normalizeField(line.substr(0, colon));
+        // "data file: LIST" makes the rest of the header a list of file names.
+        if (const auto words = text::split(line.substr(colon + 1), " \t");
+            name == "datafile" && !words.empty() && text::lower(words[0]) == "list" &&
+            words.size() <= 2)
+            throw InputError(h.what("data file") +
+                             ": 'LIST' (several data files) is not supported; name one file");
+        if (!h.fields.emplace(name, std::string(text::trim(line.substr(colon + 1)))).second)
+            throw InputError(file + ": NRRD field '" +
+                             std::string(text::trim(line.substr(0, colon))) + "' appears twice");
+    }
+    // No blank line: fine for a detached header that is the whole file, else the header is
+    // too long or was cut off.
+    if (fileBytes > text.size())
+        throw InputError(file + ": no blank line ends the NRRD header within its first " +
+                         std::to_string(kMaxHeaderBytes) + " bytes");
+    h.dataOffset = text.size();
+    return h;
+}
+
+SampleType parseType(const std::string& value, const std::string& what) {
+    struct Names {
+        SampleType type;
+        std::vector<std::string> names;  // teem's spellings
+    };
+    static const std::vector<Names> table = {
+        {SampleType::Int8, {"signed char", "int8", "int8_t"}},
+        {SampleType::UInt8, {"uchar", "unsigned char", "uint8", "uint8_t"}},
+        {SampleType::Int16,
+         {"short", "short int", "signed short", "signed short int", "int16", "int16_t"}},
+        {SampleType::UInt16,
+         {"ushort", "unsigned short", "unsigned short int", "uint16", "uint16_t"}},
+        {SampleType::Int32, {"int", "signed int", "int32", "int32_t"}},
+        {SampleType::UInt32, {"uint", "unsigned int", "uint32", "uint32_t"}},
+        {SampleType::Int64,
+         {"longlong", "long long", "long long int", "signed long long", "signed long long int",
+          "int64", "int64_t"}},
+        {SampleType::UInt64,
+         {"ulonglong", "unsigned long long", "unsigned long long int", "uint64", "uint64_t"}},
+        {SampleType::Float32, {"float"}},
+        {SampleType::Float64, {"double"}},
+    };
+    std::string key;  // lower case, single spaces
+    for (const auto& word : text::split(text::lower(value), " \t"))
+        key += (key.empty() ? "" : " ") + word;
+    for (const auto& entry : table)
+        if (std::find(entry.names.begin(), entry.names.end(), key) != entry.names.end())
+            return entry.type;
+    throw InputError(what + ": unknown type '" + value +
+                     "'; valid: int8, uint8 (uchar), int16 (short), uint16 (ushort), int32 "
+                     "(int), uint32 (uint), int64, uint64, float, double");
+}
+
+NrrdEncoding parseEncoding(const std::string& value, const std::string& what) {
+    const std::string v = text::lower(value);
+    if (v == "raw") return NrrdEncoding::Raw;
+    if (v == "gzip" || v == "gz") return NrrdEncoding::Gzip;
+    throw InputError(what + ": encoding '" + value + "' is not supported; valid: raw, gzip (gz)");
+}
+
+// Kinds that mark an axis of samples within a voxel rather than an axis of space.
+bool isChannelKind(const std::string& kind) {
+    static const std::set<std::string> spatial = {"domain", "space", "time", "none", "???"};
+    return spatial.count(text::lower(kind)) == 0;
+}
+
+// "(1,0,0) none (0,1,0)": one entry per token, nullopt for "none".
+std::vector<std::optional<std::vector<double>>> parseVectors(const std::string& value,
+                                                             const std::string& what) {
+    std::vector<std::optional<std::vector<double>>> out;
+    size_t i = 0;
+    while (i < value.size()) {
+        if (value[i] == ' ' || value[i] == '\t') {
+            ++i;
+            continue;
+        }
+        if (value[i] == '(') {
+            const size_t close = value.find(')', i);
+            if (close == std::string::npos)
+                throw InputError(what + ": missing ')' in '" + value + "'");
+            std::vector<double> v;
+            for (const auto& part : text::split(value.substr(i + 1, close - i - 1), ", \t"))
+                v.push_back(text::parseDouble(part, what));
+            if (v.size() < 2 || v.size() > 3)
+                throw InputError(what + ": vectors must have 2 or 3 components, got '" +
+                                 value.substr(i, close - i + 1) + "'");
+            out.emplace_back(std::move(v));
+            i = close + 1;
+            continue;
+        }
+        const size_t end = value.find_first_of(" \t", i);
+        const std::string word = value.substr(i, end == std::string::npos ? end : end - i);
+        if (text::lower(word) != "none")
+            throw InputError(what + ": expected '(x,y,z)' or 'none', got '" + word + "'");
+        out.emplace_back(std::nullopt);
+        i = end == std::string::npos ? value.size() : end;
+    }
+    return out;
+}
+
+glm::dvec3 toVec3(const std::vector<double>& v) { return {v[0], v[1], v.size() > 2 ? v[2] : 0.0}; }
+
+// Index axis of the file (0 .. dimension-1) for each spatial axis x, y (, z).
+struct Axes {
+    int channels = 1;
+    std::vector<int> spatial;
+};
+
+Axes channelAxes(const NrrdHeader& h, const std::vector<int64_t>& sizes) {
+    const int dim = int(sizes.size());
+    std::vector<std::string> kinds;
+    if (const auto* k = h.get("kinds")) {
+        kinds = text::split(*k, " \t");
+        if (int(kinds.size()) != dim)
+            throw InputError(h.what("kinds") + ": " + std::to_string(kinds.size()) +
+                             " kinds for dimension " + std::to_string(dim));
+    }
+    Axes a;
+    const bool firstIsChannel = dim == 4 || (!kinds.empty() && isChannelKind(kinds[0]));
+    if (firstIsChannel) {
+        if (sizes[0] != 3)
+            throw InputError(h.what("sizes") + ": the first axis holds " +
+                             std::to_string(sizes[0]) +
+                             " channels per voxel; valid: 3 (RGB), or a scalar volume of "
+                             "dimension 2 or 3");
+        a.channels = 3;
+    }
+    for (int i = firstIsChannel ? 1 : 0; i < dim; ++i) {
+        if (!kinds.empty() && isChannelKind(kinds[size_t(i)]))
+            throw InputError(h.what("kinds") + ": axis " + std::to_string(i) + " has kind '" +
+                             kinds[size_t(i)] +
+                             "'; only the first axis may hold channels (the others must be "
+                             "domain or space)");
+        a.spatial.push_back(i);
+    }
+    return a;
+}
+
+int spaceDimension(const NrrdHeader& h) {
+    if (const auto* s = h.get("spacedimension"))
+        return int(text::parseInt(*s, h.what("space dimension"), 2, 3));
+    if (const auto* s = h.get("space")) {
+        const std::string v = text::lower(*s);
+        if (v.find("time") != std::string::npos || v == "rast" || v == "last" || v == "lpst" ||
+            v == "scanner-xyzt")
+            throw InputError(h.what("space") + ": '" + *s +
+                             "' has a time axis; only 3-D spaces are supported");
+        return 3;
+    }
+    return 0;  // not given
+}
+
+Geometry readGeometry(const NrrdHeader& h, const Axes& axes, int dimension) {
+    const int spatial = int(axes.spatial.size());
+    glm::dmat3 columns(1.0);
+    glm::dvec3 origin(0.0);
+    const int spaceDim = spaceDimension(h);
+    auto checkLength = [&](const std::vector<double>& v, const std::string& field) {
+        if (spaceDim != 0 && int(v.size()) != spaceDim)
+            throw InputError(h.what(field) + ": vectors must have " + std::to_string(spaceDim) +
+                             " components (the space dimension)");
+    };
+    if (const auto* o = h.get("spaceorigin")) {
+        const auto vs = parseVectors(*o, h.what("space origin"));
+        if (vs.size() != 1 || !vs[0])
+            throw InputError(h.what("space origin") + ": expected one vector '(x,y,z)'");
+        checkLength(*vs[0], "space origin");
+        origin = toVec3(*vs[0]);
+    }
+    if (const auto* d = h.get("spacedirections")) {
+        const auto vs = parseVectors(*d, h.what("space directions"));
+        if (int(vs.size()) != dimension)
+            throw InputError(h.what("space directions") + ": " + std::to_string(vs.size()) +
+                             " entries for dimension " + std::to_string(dimension));
+        if (axes.channels != 1 && vs[0])
+            throw InputError(h.what("space directions") +
+                             ": the channel axis must have direction 'none'");
+        for (int s = 0; s < spatial; ++s) {
+            const auto& v = vs[size_t(axes.spatial[size_t(s)])];
+            if (!v)
+                throw InputError(h.what("space directions") + ": spatial axis " +
+                                 std::to_string(axes.spatial[size_t(s)]) +
+                                 " needs a vector, not 'none'");
+            checkLength(*v, "space directions");
+            columns[s] = toVec3(*v);
+        }
+    } else if (const auto* sp = h.get("spacings")) {
+        const auto parts = text::split(*sp, " \t");
+        if (int(parts.size()) != dimension)
+            throw InputError(h.what("spacings") + ": " + std::to_string(parts.size()) +
+                             " spacings for dimension " + std::to_string(dimension));
+        for (int s = 0; s < spatial; ++s) {
+            // A negative spacing runs the axis backwards.
+            const double v =
+                text::parseDouble(parts[size_t(axes.spatial[size_t(s)])], h.what("spacings"));
+            columns[s] = glm::dvec3(0.0);
+            columns[s][s] = v;
+        }
+    }
+    if (spatial == 2) {
+        const glm::dvec3 n = glm::cross(columns[0], columns[1]);
+        const double len = glm::length(n);
+        columns[2] = len > 0.0 ? n / len : glm::dvec3(0, 0, 1);
+    }
+    return geometryFromAxes(columns, origin, h.file);
+}
+
+RawLayout readLayout(const NrrdHeader& h, std::vector<int64_t>& sizes, Axes& axes) {
+    const auto* type = h.get("type");
+    const auto* dimension = h.get("dimension");
+    const auto* sizeText = h.get("sizes");
+    if (!type || !dimension || !sizeText)
+        throw InputError(h.file + ": the NRRD header needs the fields type, dimension and sizes");
+    const int dim = int(text::parseInt(*dimension, h.what("dimension"), 1, 16));
+    if (dim < 2 || dim > 4)
+        throw InputError(h.what("dimension") + ": " + std::to_string(dim) +
+                         "; valid: 2 or 3 (scalar), 3 or 4 with a first axis of 3 channels (RGB)");
+    for (const auto& s : text::split(*sizeText, " \t"))
+        sizes.push_back(text::parseInt(s, h.what("sizes"), 1, kMaxSize));
+    if (int(sizes.size()) != dim)
+        throw InputError(h.what("sizes") + ": " + std::to_string(sizes.size()) +
+                         " sizes for dimension " + std::to_string(dim));
+    axes = channelAxes(h, sizes);
+    if (axes.spatial.size() < 2 || axes.spatial.size() > 3)
+        throw InputError(h.what("dimension") + ": " + std::to_string(axes.spatial.size()) +
+                         " spatial axes; valid: 2 or 3");
+
+    RawLayout l;
+    l.type = parseType(*type, h.what("type"));
+    l.channels = axes.channels;
+    for (size_t s = 0; s < 3; ++s)
+        l.dims[s] = s < axes.spatial.size() ? sizes[size_t(axes.spatial[s])] : 1;
+    if (const auto* e = h.get("endian")) {
+        const std::string v = text::lower(*e);
+        if (v != "little" && v != "big")
+            throw InputError(h.what("endian") + ": '" + *e + "'; valid: little, big");
+        l.bigEndian = v == "big";
+    } else if (sampleBytes(l.type) > 1) {
+        throw InputError(h.file + ": the NRRD header needs an 'endian' field (little or big) " +
+                         "for type '" + *type + "'");
+    }
+    return l;
+}
+
+fs::path dataFilePath(const NrrdHeader& h, const fs::path& headerPath) {
+    const std::string value = *h.get("datafile");
+    const auto words = text::split(value, " \t");
+    if (words.empty()) throw InputError(h.what("data file") + ": empty; name the data file");
+    if (value.find('%') != std::string::npos && words.size() >= 4)
+        throw InputError(h.what("data file") +
+                         ": a numbered file pattern is not supported; name one file");
+    const fs::path p(value);
+    return p.is_absolute() ? p : headerPath.parent_path() / p;
+}
+
+// Writes numbers so that they read back bit for bit.
+std::string formatNumber(double v) {
+    char buf[64];
+    const auto res = std::to_chars(buf, buf + sizeof(buf), v);
+    return std::string(buf, res.ptr);
+}
+
+std::string formatVector(const glm::dvec3& v) {
+    std::string s(1, '(');
+    s += formatNumber(v.x) + "," + formatNumber(v.y) + "," + formatNumber(v.z);
+    return s += ')';
+}
+
+// The NRRD type of a voxel type's samples (Rgb8 is three uint8 samples).
+const char* nrrdTypeName(VoxelType t) {
+    switch (t) {
+        case VoxelType::UInt16:
+            return "uint16";
+        case VoxelType::Float32:
+            return "float";
+        case VoxelType::UInt8:
+        case VoxelType::Rgb8:
+            break;
+    }
+    return "uint8";
+}
+
+// The voxel bytes of a volume in little-endian order (needed on big-endian hosts only).
+std::vector<uint8_t> littleEndianBytes(const AnyVolume& volume) {
+    std::vector<uint8_t> out(byteCount(volume));
+    std::visit(
+        [&](const auto& vol) {
+            using T = typename std::decay_t<decltype(vol)>::value_type;
+            if constexpr (std::is_same_v<T, Rgb8>) {
+                std::memcpy(out.data(), vol.data(), out.size());
+            } else {
+                for (int64_t i = 0; i < vol.size(); ++i)
+                    storeValue(out.data() + size_t(i) * sizeof(T), vol.data()[i], false);
+            }
+        },
+        volume);
+    return out;
+}
+
+}  // namespace
+
+AnyVolume readNrrd(const fs::path& path) {
+    const std::string file = path.string();
+    const uint64_t size = fileSize(path);
+    const NrrdHeader h = parseHeader(readFilePrefix(path, kMaxHeaderBytes), file, size);
+
+    std::vector<int64_t> sizes;
+    Axes axes;
+    const RawLayout layout = readLayout(h, sizes, axes);
+    const Geometry geometry = readGeometry(h, axes, int(sizes.size()));
+    if (!h.get("encoding"))
+        throw InputError(file + ": the NRRD header needs an 'encoding' field (raw or gzip)");
+    const NrrdEncoding encoding = parseEncoding(*h.get("encoding"), h.what("encoding"));
+
+    if (const auto* ls = h.get("lineskip"); ls && text::parseInt(*ls, h.what("line skip")) != 0)
+        throw InputError(h.what("line skip") + ": '" + *ls + "' is not supported; valid: 0");
+    int64_t byteSkip = 0;
+    if (const auto* bs = h.get("byteskip"))
+        byteSkip = text::parseInt(*bs, h.what("byte skip"), -1, kMaxSize);
+    if (encoding == NrrdEncoding::Gzip && byteSkip != 0)
+        throw InputError(h.what("byte skip") + ": " + std::to_string(byteSkip) +
+                         " is not supported with gzip encoding; valid: 0");
+
+    const bool detached = h.get("datafile") != nullptr;
+    if (!detached && !h.ended)
+        throw InputError(file + ": the NRRD header has no 'data file' field, and no blank line " +
+                         "before attached data");
+    const fs::path dataPath = detached ? dataFilePath(h, path) : path;
+    const std::string what = detached ? file + " (data file " + dataPath.string() + ")" : file;
+    const uint64_t start = detached ? 0 : h.dataOffset;
+
+    if (encoding == NrrdEncoding::Gzip) {
+        const auto compressed = readFileRest(dataPath, start);
+        return inflateRaw(compressed.data(), compressed.size(), layout, geometry, what);
+    }
+    const int64_t offset = byteSkip < 0 ? -1 : int64_t(start) + byteSkip;
+    return readRawFile(dataPath, offset, layout, geometry,
+                       detached ? ExtraBytes::Reject : ExtraBytes::Allow, what);
+}
+
+void writeNrrd(const AnyVolume& volume, const fs::path& path, NrrdEncoding encoding) {
+    const Dims& d = dimsOf(volume);
+    if (voxelCount(d) <= 0)
+        throw UsageError(path.string() + ": cannot write an empty volume (" + formatDims(d) +
+                         ") as NRRD");
+    const Geometry& g = geometryOf(volume);
+    g.validate(path.string());
+    const VoxelType type = voxelTypeOf(volume);
+    const bool rgb = type == VoxelType::Rgb8;
+
+    std::string header =
+        "NRRD0004\n# Complete NRRD file format specification at:\n"
+        "# http://teem.sourceforge.net/nrrd/format.html\n";
+    header += std::string("type: ") + nrrdTypeName(type) + "\n";
+    header += rgb ? "dimension: 4\n" : "dimension: 3\n";
+    header += "space dimension: 3\n";
+    header += std::string("sizes: ") + (rgb ? "3 " : "") + std::to_string(d[0]) + " " +
+              std::to_string(d[1]) + " " + std::to_string(d[2]) + "\n";
+    header += std::string("space directions: ") + (rgb ? "none " : "");
+    for (int c = 0; c < 3; ++c)
+        header += formatVector(g.direction[c] * g.spacing[c]) + (c < 2 ? " " : "\n");
+    header += std::string("kinds: ") + (rgb ? "RGB-color " : "") + "domain domain domain\n";
+    header += "endian: little\n";
+    header += encoding == NrrdEncoding::Gzip ? "encoding: gzip\n" : "encoding: raw\n";
+    header += "space origin: " + formatVector(g.origin) + "\n\n";
+
+    const uint8_t* bytes = bytesOf(volume);
+    size_t count = byteCount(volume);
+    std::vector<uint8_t> copy;
+    if constexpr (std::endian::native == std::endian::big) {
+        copy = littleEndianBytes(volume);
+        bytes = copy.data();
+    }
+    if (encoding == NrrdEncoding::Gzip) {
+        copy = gzipBytes(bytes, count);
+        bytes = copy.data();
+        count = copy.size();
+    }
+
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    if (!f) throw IoError(path.string() + ": cannot open the file for writing");
+    f.write(header.data(), std::streamsize(header.size()));
+    f.write(reinterpret_cast<const char*>(bytes), std::streamsize(count));
+    f.close();
+    if (!f) throw IoError(path.string() + ": writing the NRRD file failed");
+}
+
+}  // namespace cryoatlas::ingest

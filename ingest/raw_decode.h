@@ -1,0 +1,131 @@
+// Raw voxel data, shared by the NRRD, MetaImage and NIfTI readers so that they decode, byte-swap,
+// convert and check their data in one place. A reader parses its header into a RawLayout (dims,
+// sample type, channels, byte order, optional linear scale) and a Geometry, then hands the bytes
+// over from memory, from a file, or as a zlib/gzip stream. The four Volume types are the targets:
+// uint8 and uint16 stay as they are, 3-channel uint8 becomes Rgb8, and everything else (signed,
+// wider, floating point or scaled) becomes Float32. Sizes are checked against the bytes actually
+// present before anything is allocated, because these parsers face hostile and truncated files.
+// Also here: the small file helpers (size, prefix, byte ranges, header lines) that the readers
+// share. Internal to ingest; not part of its public interface.
+#pragma once
+
+#include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "atlas/core/volume.h"
+
+namespace cryoatlas::ingest {
+
+/// Sample types that the file formats store (per channel).
+enum class SampleType {
+    Int8,
+    UInt8,
+    Int16,
+    UInt16,
+    Int32,
+    UInt32,
+    Int64,
+    UInt64,
+    Float32,
+    Float64
+};
+
+/// Bytes per sample of a type.
+size_t sampleBytes(SampleType t);
+/// Lower-case C-like name for messages: "int16", "float64", ...
+std::string_view sampleTypeName(SampleType t);
+
+/// value = slope * stored + intercept, in double precision (NIfTI's scl_slope / scl_inter).
+struct LinearScale {
+    double slope = 1.0;
+    double intercept = 0.0;
+};
+
+/// How raw voxel data is laid out: x fastest, then y, then z; channels interleaved per voxel.
+struct RawLayout {
+    Dims dims{0, 0, 0};
+    SampleType type = SampleType::UInt8;
+    int channels = 1;                  ///< 1 (scalar) or 3 (RGB, which must be UInt8)
+    bool bigEndian = false;            ///< byte order of multi-byte samples in the file
+    std::optional<LinearScale> scale;  ///< scalar data only; forces Float32
+};
+
+/// What to do when more bytes are present than the layout needs.
+enum class ExtraBytes { Reject, Allow };
+
+/// The Volume type a layout decodes to. Throws InputError (naming `what`) for 3 channels of
+/// anything but UInt8, or a channel count other than 1 or 3.
+VoxelType decodedVoxelType(const RawLayout& layout, const std::string& what);
+
+/// Bytes of raw data that the layout needs. Throws InputError naming `what` when a dimension is
+/// below 1, the volume exceeds 2^40 voxels, or decodedVoxelType refuses the layout.
+int64_t rawByteCount(const RawLayout& layout, const std::string& what);
+
+/// Decodes `bytes` bytes at `data`. Throws InputError naming `what` and both byte counts when
+/// there are too few bytes (or too many, with ExtraBytes::Reject), when the geometry is invalid,
+/// or when a Float32 result holds NaN or Inf. Threaded over voxels; the result does not depend
+/// on the thread count.
+AnyVolume decodeRaw(const uint8_t* data, size_t bytes, const RawLayout& layout,
+                    const Geometry& geometry, ExtraBytes extra, const std::string& what);
+
+/// Like decodeRaw, for data that starts `offset` bytes into `path` and runs to its end; offset -1
+/// means "the last rawByteCount bytes of the file" (NRRD byte skip -1, MetaImage HeaderSize -1).
+/// Reads in chunks, so memory is the volume plus a few MiB.
+AnyVolume readRawFile(const std::filesystem::path& path, int64_t offset, const RawLayout& layout,
+                      const Geometry& geometry, ExtraBytes extra, const std::string& what);
+
+/// Like decodeRaw, for a zlib or gzip stream that must inflate to exactly rawByteCount bytes.
+AnyVolume inflateRaw(const uint8_t* data, size_t bytes, const RawLayout& layout,
+                     const Geometry& geometry, const std::string& what);
+
+/// Spacing and unit directions from the three index axes (columns: scanner mm per index step)
+/// and an origin. Throws InputError naming `what` for a zero-length or non-finite axis.
+Geometry geometryFromAxes(const glm::dmat3& axes, const glm::dvec3& origin,
+                          const std::string& what);
+
+/// Reads a T stored in the given byte order at `p` (no alignment needed).
+template <typename T>
+T loadValue(const uint8_t* p, bool bigEndian) {
+    uint8_t b[sizeof(T)];
+    std::memcpy(b, p, sizeof(T));
+    if (bigEndian != (std::endian::native == std::endian::big)) std::reverse(b, b + sizeof(T));
+    T v;
+    std::memcpy(&v, b, sizeof(T));
+    return v;
+}
+
+/// Writes `v` at `p` in the given byte order (the inverse of loadValue).
+template <typename T>
+void storeValue(uint8_t* p, T v, bool bigEndian) {
+    uint8_t b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));
+    if (bigEndian != (std::endian::native == std::endian::big)) std::reverse(b, b + sizeof(T));
+    std::memcpy(p, b, sizeof(T));
+}
+
+/// Size of a regular file in bytes. Throws NotFoundError when it does not exist, InputError when
+/// it is not a regular file.
+uint64_t fileSize(const std::filesystem::path& path);
+/// Bytes [offset, offset + count) of a file. Throws InputError naming the file when it is
+/// shorter, IoError when reading fails.
+std::vector<uint8_t> readFileBytes(const std::filesystem::path& path, uint64_t offset,
+                                   uint64_t count);
+/// The bytes of a file from `offset` to its end (none when it is shorter).
+std::vector<uint8_t> readFileRest(const std::filesystem::path& path, uint64_t offset);
+/// At most the first `maxBytes` bytes of a file, as text (for parsing a header).
+std::string readFilePrefix(const std::filesystem::path& path, size_t maxBytes);
+
+/// The line of `text` that starts at `pos` (without "\n" or "\r\n") in `line`; returns the
+/// position just after it, or npos when `pos` is at the end and no line is left.
+size_t nextLine(std::string_view text, size_t pos, std::string_view& line);
+
+}  // namespace cryoatlas::ingest

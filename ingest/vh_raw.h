@@ -1,0 +1,30 @@
+// The Visible Human's native full-colour slices: headerless .raw files of 2048 x 1216 pixels, 8
+// bits per channel, planar (all red bytes, then all green, then all blue). An all-zero slice is a
+// missing slice: it is kept (zeros) so that z stays true, and reported.
+#pragma once
+
+#include <filesystem>
+#include <vector>
+
+#include "atlas/core/progress.h"
+#include "atlas/core/volume.h"
+
+namespace cryoatlas::ingest {
+
+struct VhRawLayout {
+    int64_t width = 2048;
+    int64_t height = 1216;
+};
+
+struct VhRawResult {
+    Volume<Rgb8> volume;
+    std::vector<int64_t> missingSlices;  ///< z indices of all-zero slices
+};
+
+/// Reads the files in the given order (one slice each, z = position in `files`). Every file must
+/// be exactly width * height * 3 bytes, else InputError naming the file and both sizes.
+VhRawResult readVhRawSlices(const std::vector<std::filesystem::path>& files,
+                            const VhRawLayout& layout = {}, Progress& progress = Progress::none(),
+                            bool threaded = true);
+
+}  // namespace cryoatlas::ingest

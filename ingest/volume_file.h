@@ -1,0 +1,17 @@
+// One entry point for volume files: picks the reader from the file name (.nrrd/.nhdr,
+// .mhd/.mha, .nii/.nii.gz).
+#pragma once
+
+#include <filesystem>
+
+#include "atlas/core/volume.h"
+
+namespace cryoatlas::ingest {
+
+/// True when the name ends in an extension readVolumeFile understands.
+bool isVolumeFile(const std::filesystem::path& path);
+/// Reads a NRRD, MetaImage or NIfTI-1 file. Throws InputError for other extensions, naming the
+/// valid ones.
+AnyVolume readVolumeFile(const std::filesystem::path& path);
+
+}  // namespace cryoatlas::ingest
