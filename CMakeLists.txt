@@ -12,6 +12,8 @@ endif()
 option(CRYOATLAS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CRYOATLAS_BUILD_BENCH "Build the benchmarks in bench/" ON)
 
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
 include(cmake/CryoatlasOptions.cmake)
 include(cmake/CryoatlasDependencies.cmake)
 
@@ -20,6 +22,7 @@ include(cmake/CryoatlasDependencies.cmake)
 add_subdirectory(atlas/core)
 add_subdirectory(schema)
 add_subdirectory(ingest)
+add_subdirectory(segment)
 add_subdirectory(store)
 add_subdirectory(atlas/cli)
 

@@ -119,15 +119,17 @@ int64_t Atlas::appendEvent(const std::string& kind, const std::string& subject,
     return mDb->lastInsertId();
 }
 
+bool Atlas::hasSource(const std::string& name) const {
+    auto st = mDb->prepare("SELECT 1 FROM sources WHERE name = ?1");
+    st.bind(1, name);
+    return st.step();
+}
+
 SourceRecord Atlas::addSource(SourceRecord record,
                               const std::function<void(const fs::path&)>& writeBlob) {
-    {
-        auto st = mDb->prepare("SELECT 1 FROM sources WHERE name = ?1");
-        st.bind(1, record.name);
-        if (st.step())
-            throw ConflictError("source '" + record.name + "' already exists in atlas " +
-                                mDir.string() + "; choose another --name");
-    }
+    if (hasSource(record.name))
+        throw ConflictError("source '" + record.name + "' already exists in atlas " +
+                            mDir.string() + "; choose another --name");
     const fs::path tmp = mBlobs->tempPath(".nrrd");
     try {
         writeBlob(tmp);

@@ -55,6 +55,8 @@ public:
                                  double rmsMm, const nlohmann::json& landmarks);
     /// All sources in ingest order.
     std::vector<SourceRecord> sources() const;
+    /// True when a source of that name exists.
+    bool hasSource(const std::string& name) const;
     /// One source by name; NotFoundError listing the known names when absent.
     SourceRecord source(const std::string& name) const;
     /// The event log, oldest first.

@@ -45,13 +45,6 @@ void run(DemoOptions& o, Context& ctx) {
     ctx.applyThreads();
     const auto t0 = std::chrono::steady_clock::now();
     const fs::path out(o.out);
-    if (o.force) {
-        std::error_code ec;
-        for (const char* sub : {"phantom", "atlas", "images"}) fs::remove_all(out / sub, ec);
-    }
-    requireFreshDirectory((out / "phantom").string(), "demo output");
-    requireFreshDirectory((out / "atlas").string(), "demo output");
-    requireFreshDirectory((out / "images").string(), "demo output");
 
     o.phantom.out = (out / "phantom").string();
     ctx.info("[1/4] generating the phantom in " + o.phantom.out);
@@ -84,7 +77,7 @@ void run(DemoOptions& o, Context& ctx) {
     {
         const int64_t z = ct.dims[2] / 2;
         const fs::path p = out / "images" / ("ct_z" + std::to_string(z) + ".png");
-        ingest::writeSliceImage(ctVol, z, p);
+        ingest::writeSliceImage(ctVol, z, p, 1024.0 - 200.0, 1024.0 + 1200.0);  // HU -200..1200
         images.push_back(p.string());
     }
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -112,7 +105,22 @@ void addDemoCommand(CLI::App& app, Context& ctx) {
     cmd->add_flag("--force", o->force, "replace OUT/phantom, OUT/atlas and OUT/images if present");
     addPhantomOptions(*cmd, o->phantom);
     addCommonOptions(*cmd, ctx, true);
-    cmd->callback([o, &ctx] { run(*o, ctx); });
+    cmd->callback([o, &ctx] {
+        const fs::path out(o->out);
+        for (const char* sub : {"phantom", "atlas", "images"}) {
+            std::error_code ec;
+            if (o->force) fs::remove_all(out / sub, ec);
+            requireFreshDirectory((out / sub).string(), "demo output");
+        }
+        try {
+            run(*o, ctx);
+        } catch (...) {
+            // No partial output: a failed demo removes what it wrote.
+            std::error_code ec;
+            for (const char* sub : {"phantom", "atlas", "images"}) fs::remove_all(fs::path(o->out) / sub, ec);
+            throw;
+        }
+    });
 }
 
 }  // namespace cryoatlas::cli

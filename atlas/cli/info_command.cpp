@@ -20,12 +20,13 @@ void addInfoCommand(CLI::App& app, Context& ctx) {
         std::string text = "atlas " + *dir + ": " + std::to_string(sources.size()) + " source(s)\n";
         for (const auto& s : sources) {
             doc["sources"].push_back(store::sourceToJson(s));
-            char line[512];
-            std::snprintf(line, sizeof line, "  %-12s %-4s %-8s %-14s %.4g x %.4g x %.4g mm  %s%s\n",
+            char spacing[96], line[512];
+            std::snprintf(spacing, sizeof spacing, "%.4g x %.4g x %.4g mm", s.geometry.spacing.x,
+                          s.geometry.spacing.y, s.geometry.spacing.z);
+            std::snprintf(line, sizeof line, "  %-12s %-4s %-8s %-14s %-24s %s%s\n",
                           s.name.c_str(), s.modality.c_str(),
                           std::string(voxelTypeName(s.voxelType)).c_str(),
-                          formatDims(s.dims).c_str(), s.geometry.spacing.x, s.geometry.spacing.y,
-                          s.geometry.spacing.z, s.contentHash.substr(0, 12).c_str(),
+                          formatDims(s.dims).c_str(), spacing, s.contentHash.substr(0, 12).c_str(),
                           s.registration ? ("  registered to " + s.registration->toSource + " (" +
                                             s.registration->model + ", RMS " +
                                             std::to_string(s.registration->rmsMm) + " mm)")

@@ -62,8 +62,11 @@ void run(const IngestOptions& o, Context& ctx) {
     const ingest::BlockSize block =
         o.downsample.empty() ? ingest::BlockSize{1, 1, 1} : parseBlock(o.downsample);
 
-    // Open the atlas first so that a wrong path fails before minutes of reading.
+    // Open the atlas and check the name first, so that these fail before minutes of reading.
     store::Atlas atlas = store::Atlas::open(o.atlas);
+    if (atlas.hasSource(o.name))
+        throw ConflictError("source '" + o.name + "' already exists in atlas " + o.atlas +
+                            "; choose another --name");
 
     AnyVolume volume;
     nlohmann::json provenance;
@@ -114,8 +117,6 @@ void run(const IngestOptions& o, Context& ctx) {
         if (fileGeometry)
             log::info("--spacing overrides the spacing recorded in " + o.inputs[0]);
         g.spacing = spacing;
-    } else if (!fileGeometry) {
-        log::warning("no --spacing given for a slice stack; assuming 1,1,1 mm");
     }
     if (!o.origin.empty()) g.origin = origin;
     if (block != ingest::BlockSize{1, 1, 1}) {
@@ -124,6 +125,8 @@ void run(const IngestOptions& o, Context& ctx) {
     }
 
     const store::SourceRecord s = storeSource(atlas, o.name, o.modality, volume, provenance);
+    if (o.spacing.empty() && !fileGeometry)
+        log::warning("no --spacing given for a slice stack; assumed 1,1,1 mm");
     const Geometry& sg = s.geometry;
     char line[512];
     std::snprintf(line, sizeof line,

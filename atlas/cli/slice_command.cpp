@@ -28,7 +28,7 @@ void addSliceCommand(CLI::App& app, Context& ctx) {
     cmd->add_option("--source", o->source, "source name")->required();
     cmd->add_option("--z", o->z, "slice index (0-based)")->required();
     cmd->add_option("--out", o->out, "output image (.png or .tif)")->required();
-    cmd->add_option("--window", o->window, "LO,HI grey range for float sources");
+    cmd->add_option("--window", o->window, "LO,HI grey range mapped to 0..255 for uint16 and float sources (default: the slice's range)");
     addCommonOptions(*cmd, ctx, false);
     cmd->callback([o, &ctx] {
         double lo = 0, hi = 0;

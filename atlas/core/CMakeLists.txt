@@ -3,6 +3,7 @@ cryoatlas_module(core
     geometry.cpp
     hash.cpp
     log.cpp
+    mask.cpp
     parallel.cpp
     progress.cpp
     text.cpp

@@ -1,0 +1,61 @@
+#include "atlas/core/mask.h"
+
+#include "atlas/core/error.h"
+#include "atlas/core/hash.h"
+
+namespace cryoatlas {
+
+Mask::Mask(const Dims& dims, const Geometry& geometry) : mDims(dims), mGeometry(geometry) {
+    for (int64_t v : dims)
+        if (v < 0) throw UsageError("mask dimensions " + formatDims(dims) + " are negative");
+    if (voxelCount(dims) > (int64_t(1) << 40) || (dims[0] && dims[1] && dims[2] &&
+                                                   voxelCount(dims) / dims[0] / dims[1] != dims[2]))
+        throw UsageError("mask dimensions " + formatDims(dims) + " are too large");
+    mWordsPerRow = (dims[0] + 63) / 64;
+    mWords.assign(size_t(mWordsPerRow * dims[1] * dims[2]), 0);
+}
+
+int64_t Mask::count() const {
+    int64_t n = 0;
+    for (uint64_t w : mWords) n += std::popcount(w);
+    return n;
+}
+
+void Mask::clearPadding() {
+    if (mWordsPerRow == 0) return;
+    const uint64_t m = lastWordMask();
+    for (int64_t r = 0; r < rowCount(); ++r) mWords[size_t(r * mWordsPerRow + mWordsPerRow - 1)] &= m;
+}
+
+Mask Mask::fromBytes(const Volume<uint8_t>& bytes) {
+    Mask m(bytes.dims(), bytes.geometry());
+    for (int64_t z = 0; z < m.mDims[2]; ++z)
+        for (int64_t y = 0; y < m.mDims[1]; ++y) {
+            const uint8_t* src = &bytes(0, y, z);
+            uint64_t* dst = m.row(y, z);
+            for (int64_t x = 0; x < m.mDims[0]; ++x)
+                if (src[x]) dst[x >> 6] |= uint64_t(1) << (x & 63);
+        }
+    return m;
+}
+
+Volume<uint8_t> Mask::toBytes() const {
+    Volume<uint8_t> v(mDims, 0, mGeometry);
+    for (int64_t z = 0; z < mDims[2]; ++z)
+        for (int64_t y = 0; y < mDims[1]; ++y) {
+            const uint64_t* src = row(y, z);
+            uint8_t* dst = &v(0, y, z);
+            for (int64_t x = 0; x < mDims[0]; ++x) dst[x] = uint8_t((src[x >> 6] >> (x & 63)) & 1u);
+        }
+    return v;
+}
+
+std::string hashMask(const Mask& mask) {
+    Sha256 h;
+    h.update("cryoatlas-mask-v1 " + formatDims(mask.dims()) + "\n");
+    // Words are stored little-endian on every platform this builds for (x86-64, aarch64).
+    h.update(mask.words(), size_t(mask.wordCount()) * sizeof(uint64_t));
+    return h.hex();
+}
+
+}  // namespace cryoatlas

@@ -1,0 +1,12 @@
+# Benchmarks print figures (ours beside a peer's, measured in the same run, and their ratio).
+# They are not tests; run them by hand: ./build/bin/bench_<name>.
+function(cryoatlas_bench name)
+    add_executable(bench_${name} ${name}.cpp)
+    target_compile_options(bench_${name} PRIVATE ${CRYOATLAS_WARNINGS})
+    target_include_directories(bench_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(bench_${name} PRIVATE CRYOATLAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    target_link_libraries(bench_${name} PRIVATE ${ARGN})
+endfunction()
+
+cryoatlas_bench(ingest_throughput cryoatlas::ingest)
+cryoatlas_bench(classify cryoatlas::segment cryoatlas::ingest)

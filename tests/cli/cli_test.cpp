@@ -1,0 +1,227 @@
+// The command line as a user meets it: exit statuses, one-line errors, --json on stdout alone,
+// and bad input that leaves the atlas exactly as it was.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "atlas/core/hash.h"
+#include "ingest/slice_stack.h"
+#include "support/test_support.h"
+
+namespace cryoatlas {
+namespace {
+
+namespace fs = std::filesystem;
+using test::runCli;
+
+/// Every file under the atlas with its hash: equal snapshots mean nothing changed.
+std::map<std::string, std::string> snapshot(const fs::path& atlas) {
+    std::map<std::string, std::string> files;
+    for (const auto& e : fs::recursive_directory_iterator(atlas))
+        if (e.is_regular_file() && e.path().filename() != "atlas.db-shm")
+            files[fs::relative(e.path(), atlas).string()] = hashFile(e.path());
+    return files;
+}
+
+/// The catalog content as `info --json` reports it.
+std::string infoJson(const fs::path& atlas, const fs::path& scratch) {
+    return runCli("info '" + atlas.string() + "' --json", scratch).out;
+}
+
+void expectOneErrorLine(const test::RunResult& r) {
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.rfind("cryoatlas: error: ", 0), 0u) << r.err;
+}
+
+class CliTest : public ::testing::Test {
+protected:
+    void SetUp() override {
+        atlas = dir / "atlas";
+        ASSERT_EQ(runCli("init '" + atlas.string() + "'", dir.path()).status, 0);
+        Volume<Rgb8> rgb({24, 16, 10});
+        for (int64_t i = 0; i < rgb.size(); ++i)
+            rgb.data()[i] = Rgb8{uint8_t(i), uint8_t(2 * i), uint8_t(3 * i)};
+        ingest::writeSliceStack(AnyVolume(rgb), dir / "rgb");
+        Volume<uint16_t> ct({20, 20, 8});
+        for (int64_t i = 0; i < ct.size(); ++i) ct.data()[i] = uint16_t(1000 + i);
+        ingest::writeSliceStack(AnyVolume(ct), dir / "ct");
+    }
+    std::string a() const { return "'" + atlas.string() + "' "; }
+
+    test::TempDir dir;
+    fs::path atlas;
+};
+
+TEST_F(CliTest, HelpOnEveryCommand) {
+    for (const char* c : {"", "init", "ingest", "register", "info", "slice", "phantom", "demo"}) {
+        const auto r = runCli(std::string(c) + " --help", dir.path());
+        EXPECT_EQ(r.status, 0) << c;
+        EXPECT_NE(r.out.find("Usage"), std::string::npos) << c;
+    }
+    EXPECT_EQ(runCli("", dir.path()).status, 2);
+    EXPECT_EQ(runCli("frobnicate", dir.path()).status, 2);
+}
+
+TEST_F(CliTest, IngestInfoAndSlice) {
+    auto r = runCli("ingest " + a() + "'" + (dir / "rgb").string() +
+                        "' --name rgb --modality rgb --spacing 0.33,0.33,1 --json",
+                    dir.path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto doc = nlohmann::json::parse(r.out);  // stdout holds one JSON document only
+    EXPECT_EQ(doc["dims"], nlohmann::json({24, 16, 10}));
+    EXPECT_EQ(doc["voxelType"], "rgb8");
+    EXPECT_DOUBLE_EQ(doc["geometry"]["spacing"][0].get<double>(), 0.33);
+
+    r = runCli("ingest " + a() + "'" + (dir / "ct").string() + "' --name ct --modality ct --quiet",
+               dir.path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto info = nlohmann::json::parse(infoJson(atlas, dir.path()));
+    ASSERT_EQ(info["sources"].size(), 2u);
+    EXPECT_EQ(info["sources"][1]["voxelType"], "uint16");
+
+    r = runCli("slice " + a() + "--source rgb --z 3 --out '" + (dir / "s.png").string() + "'",
+               dir.path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto back = ingest::readSliceStack({dir / "s.png"});
+    EXPECT_EQ(std::get<Volume<Rgb8>>(back)(5, 2, 0), (Rgb8{uint8_t(5 + 2 * 24 + 3 * 384),
+                                                           uint8_t(2 * (5 + 2 * 24 + 3 * 384)),
+                                                           uint8_t(3 * (5 + 2 * 24 + 3 * 384))}));
+    r = runCli("slice " + a() + "--source rgb --z 10 --out '" + (dir / "t.png").string() + "'",
+               dir.path());
+    EXPECT_EQ(r.status, 2);
+    EXPECT_FALSE(fs::exists(dir / "t.png"));
+}
+
+TEST_F(CliTest, BadInputLeavesTheAtlasUnchanged) {
+    ASSERT_EQ(runCli("ingest " + a() + "'" + (dir / "rgb").string() + "' --name rgb --modality rgb",
+                     dir.path()).status, 0);
+    const auto before = snapshot(atlas);
+    const std::string infoBefore = infoJson(atlas, dir.path());
+
+    // A slice that does not match the first.
+    ingest::writeSliceImage(AnyVolume(Volume<Rgb8>({24, 15, 1})), 0, dir / "rgb" / "0010.png");
+    auto r = runCli("ingest " + a() + "'" + (dir / "rgb").string() + "' --name rgb2 --modality rgb",
+                    dir.path());
+    EXPECT_EQ(r.status, 1);
+    expectOneErrorLine(r);
+    EXPECT_NE(r.err.find("0010.png"), std::string::npos) << r.err;
+    // A truncated slice.
+    test::writeFile(dir / "rgb" / "0010.png", test::readFile(dir / "rgb" / "0009.png").substr(0, 60));
+    r = runCli("ingest " + a() + "'" + (dir / "rgb").string() + "' --name rgb2 --modality rgb",
+               dir.path());
+    EXPECT_EQ(r.status, 1);
+    expectOneErrorLine(r);
+    // A duplicate name, a wrong modality, a bad number.
+    fs::remove(dir / "rgb" / "0010.png");
+    r = runCli("ingest " + a() + "'" + (dir / "rgb").string() + "' --name rgb --modality rgb", dir.path());
+    EXPECT_EQ(r.status, 1);
+    expectOneErrorLine(r);
+    r = runCli("ingest " + a() + "'" + (dir / "rgb").string() + "' --name x --modality ct", dir.path());
+    EXPECT_EQ(r.status, 2);
+    expectOneErrorLine(r);
+    r = runCli("ingest " + a() + "'" + (dir / "rgb").string() +
+                   "' --name x --modality rgb --spacing 1,nan,1", dir.path());
+    EXPECT_EQ(r.status, 2);
+    expectOneErrorLine(r);
+    r = runCli("ingest " + a() + "'" + (dir / "rgb").string() +
+                   "' --name x --modality rgb --spacing 1,0,1", dir.path());
+    EXPECT_EQ(r.status, 2);
+    // A corrupt volume file.
+    test::writeFile(dir / "bad.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 4\n"
+                                      "encoding: raw\n\nshort");
+    r = runCli("ingest " + a() + "'" + (dir / "bad.nrrd").string() + "' --name x --modality ct",
+               dir.path());
+    EXPECT_EQ(r.status, 1);
+    expectOneErrorLine(r);
+    // Not an atlas.
+    r = runCli("ingest '" + (dir / "nowhere").string() + "' '" + (dir / "rgb").string() +
+                   "' --name x --modality rgb", dir.path());
+    EXPECT_EQ(r.status, 1);
+    expectOneErrorLine(r);
+
+    EXPECT_EQ(infoJson(atlas, dir.path()), infoBefore);
+    auto after = snapshot(atlas);
+    // SQLite may checkpoint the WAL into the main file; compare the blobs, and the catalog via info.
+    std::erase_if(after, [](const auto& kv) { return kv.first.rfind("atlas.db", 0) == 0; });
+    auto beforeBlobs = before;
+    std::erase_if(beforeBlobs, [](const auto& kv) { return kv.first.rfind("atlas.db", 0) == 0; });
+    EXPECT_EQ(after, beforeBlobs);
+}
+
+TEST_F(CliTest, RegisterPrintsResidualsAndRefusesDegenerateLandmarks) {
+    ASSERT_EQ(runCli("ingest " + a() + "'" + (dir / "rgb").string() + "' --name rgb --modality rgb "
+                     "--spacing 0.5,0.5,1", dir.path()).status, 0);
+    ASSERT_EQ(runCli("ingest " + a() + "'" + (dir / "ct").string() + "' --name ct --modality ct "
+                     "--spacing 1,1,2", dir.path()).status, 0);
+    // CT voxel (i, j, k) at (i, j, 2k) mm maps to RGB mm (1.1 i + 2, 1.1 j - 1, 2k + 3), i.e.
+    // RGB voxel ((1.1 i + 2) / 0.5, (1.1 j - 1) / 0.5, 2k + 3).
+    nlohmann::json pairs = nlohmann::json::array();
+    for (auto [i, j, k] : std::vector<std::array<double, 3>>{{1, 2, 1}, {10, 3, 2}, {4, 15, 5}, {12, 12, 7}}) {
+        pairs.push_back({{"name", "p"},
+                         {"moving", {i, j, k}},
+                         {"fixed", {(1.1 * i + 2) / 0.5, (1.1 * j - 1) / 0.5, 2 * k + 3}}});
+    }
+    test::writeFile(dir / "lm.json", nlohmann::json({{"units", "voxel"}, {"pairs", pairs}}).dump());
+    auto r = runCli("register " + a() + "--source ct --to rgb --model translation-scale --landmarks '" +
+                        (dir / "lm.json").string() + "' --json", dir.path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto doc = nlohmann::json::parse(r.out);
+    EXPECT_LT(doc["rmsMm"].get<double>(), 1e-9);
+    EXPECT_NEAR(doc["fixedFromMoving"][0][0].get<double>(), 1.1, 1e-12);
+    EXPECT_NEAR(doc["fixedFromMoving"][2][3].get<double>(), 3.0, 1e-12);
+    EXPECT_EQ(doc["landmarks"].size(), 4u);
+    r = runCli("register " + a() + "--source ct --to rgb --model translation-scale --landmarks '" +
+                   (dir / "lm.json").string() + "'", dir.path());
+    EXPECT_NE(r.out.find("RMS"), std::string::npos);
+
+    const std::string infoBefore = infoJson(atlas, dir.path());
+    test::writeFile(dir / "one.json", R"({"pairs": [{"moving": [1,1,1], "fixed": [2,2,2]}]})");
+    r = runCli("register " + a() + "--source ct --to rgb --model similarity --landmarks '" +
+                   (dir / "one.json").string() + "'", dir.path());
+    EXPECT_EQ(r.status, 1);
+    expectOneErrorLine(r);
+    r = runCli("register " + a() + "--source ct --to rgb --model rigid --landmarks '" +
+                   (dir / "lm.json").string() + "'", dir.path());
+    EXPECT_EQ(r.status, 2);
+    r = runCli("register " + a() + "--source ct --to nope --landmarks '" + (dir / "lm.json").string() + "'",
+               dir.path());
+    EXPECT_EQ(r.status, 1);
+    expectOneErrorLine(r);
+    EXPECT_EQ(infoJson(atlas, dir.path()), infoBefore);
+}
+
+TEST_F(CliTest, PhantomIsDeterministicAndRefusesToOverwrite) {
+    auto r1 = runCli("phantom '" + (dir / "p1").string() + "' --seed 3 --size 48,40,32 --json", dir.path());
+    ASSERT_EQ(r1.status, 0) << r1.err;
+    auto r2 = runCli("phantom '" + (dir / "p2").string() + "' --seed 3 --size 48,40,32 --threads 1 --json",
+                     dir.path());
+    ASSERT_EQ(r2.status, 0) << r2.err;
+    const auto a1 = nlohmann::json::parse(r1.out), a2 = nlohmann::json::parse(r2.out);
+    EXPECT_EQ(a1["rgb"]["hash"], a2["rgb"]["hash"]);
+    EXPECT_EQ(a1["ct"]["hash"], a2["ct"]["hash"]);
+    EXPECT_EQ(a1["labels"]["hash"], a2["labels"]["hash"]);
+    EXPECT_TRUE(fs::exists(dir / "p1" / "phantom.json"));
+    EXPECT_TRUE(fs::exists(dir / "p1" / "labels.nrrd"));
+    EXPECT_TRUE(fs::exists(dir / "p1" / "ct_landmarks.json"));
+    auto r3 = runCli("phantom '" + (dir / "p1").string() + "' --seed 3 --size 48,40,32", dir.path());
+    EXPECT_EQ(r3.status, 2);
+    expectOneErrorLine(r3);
+    auto r4 = runCli("phantom '" + (dir / "p4").string() + "' --size 48,40", dir.path());
+    EXPECT_EQ(r4.status, 2);
+    EXPECT_FALSE(fs::exists(dir / "p4"));
+}
+
+TEST_F(CliTest, DemoBuildsTheAtlasAndImages) {
+    const fs::path out = dir / "demo";
+    auto r = runCli("demo '" + out.string() + "' --size 64,64,48 --json", dir.path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto doc = nlohmann::json::parse(r.out);
+    EXPECT_EQ(doc["sources"].size(), 2u);
+    EXPECT_LT(doc["registration"]["rmsMm"].get<double>(), 1e-6);
+    for (const auto& img : doc["images"]) EXPECT_TRUE(fs::exists(img.get<std::string>())) << img;
+    EXPECT_EQ(runCli("demo '" + out.string() + "' --size 64,64,48", dir.path()).status, 2);
+    EXPECT_EQ(runCli("demo '" + out.string() + "' --size 64,64,48 --force --quiet", dir.path()).status, 0);
+}
+
+}  // namespace
+}  // namespace cryoatlas
