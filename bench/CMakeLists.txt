@@ -10,3 +10,5 @@ endfunction()
 
 cryoatlas_bench(ingest_throughput cryoatlas::ingest)
 cryoatlas_bench(classify cryoatlas::segment cryoatlas::ingest)
+cryoatlas_bench(morphology cryoatlas::segment OpenVDB::openvdb)
+cryoatlas_bench(components cryoatlas::segment OpenVDB::openvdb)

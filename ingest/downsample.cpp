@@ -26,7 +26,7 @@ Volume<T> blockAverage(const Volume<T>& in, const BlockSize& b, bool threaded) {
     using Acc = std::conditional_t<std::is_same_v<T, float>, double, uint64_t>;
     const uint64_t n = uint64_t(b[0] * b[1] * b[2]);
     parallelFor(0, od[2], 1, [&](int64_t z) {
-        std::vector<Acc> acc(size_t(od[0]) * channels);
+        std::vector<Acc> acc(static_cast<size_t>(od[0]) * channels);
         for (int64_t y = 0; y < od[1]; ++y) {
             std::fill(acc.begin(), acc.end(), Acc(0));
             for (int64_t dz = 0; dz < b[2]; ++dz)

@@ -1,5 +1,11 @@
-# schema/ holds the formats: SQL DDL for the catalog, JSON Schemas, and their versions. The
-# library embeds them as strings so that every module sees one copy.
+# schema/ holds the formats: SQL DDL for the catalog, JSON Schemas, and their versions. The JSON
+# Schema files are embedded into the library as strings at build time, so there is one copy.
+set(_embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_schemas.cpp)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/recipe.schema.json CRYOATLAS_RECIPE_SCHEMA)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/embedded_schemas.cpp.in ${_embedded} @ONLY)
 cryoatlas_module(schema
     catalog_schema.cpp
+    json_schemas.h
+    ${_embedded}
 )
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS recipe.schema.json)

@@ -6,9 +6,9 @@ set -euo pipefail
 packages=(
     build-essential cmake ninja-build pkg-config git ca-certificates
     libopenvdb-dev libboost-iostreams-dev libtbb-dev libblosc-dev zlib1g-dev
-    libopenimageio-dev openimageio-tools libopencv-core-dev
+    libopenimageio-dev openimageio-tools
     libglm-dev libeigen3-dev
-    libsqlite3-dev nlohmann-json3-dev libcli11-dev libssl-dev
+    libsqlite3-dev nlohmann-json3-dev libvalijson-dev libcli11-dev libssl-dev
     libgtest-dev libgmock-dev libbenchmark-dev
 )
 

@@ -23,6 +23,7 @@ endfunction()
 
 cryoatlas_test_suite(core cryoatlas::core)
 cryoatlas_test_suite(ingest cryoatlas::ingest)
-cryoatlas_test_suite(segment cryoatlas::segment)
+cryoatlas_test_suite(segment cryoatlas::segment OpenVDB::openvdb)
 cryoatlas_test_suite(store cryoatlas::store SQLite::SQLite3)
+cryoatlas_test_suite(integration cryoatlas::ingest cryoatlas::segment)
 cryoatlas_test_suite(cli cryoatlas::core cryoatlas::ingest nlohmann_json::nlohmann_json)

@@ -44,5 +44,8 @@ void addInfoCommand(CLI::App& app, Context& ctx);
 void addSliceCommand(CLI::App& app, Context& ctx);
 void addPhantomCommand(CLI::App& app, Context& ctx);
 void addDemoCommand(CLI::App& app, Context& ctx);
+void addSampleCommand(CLI::App& app, Context& ctx);
+void addFitCommand(CLI::App& app, Context& ctx);
+void addSegmentCommand(CLI::App& app, Context& ctx);
 
 }  // namespace cryoatlas::cli

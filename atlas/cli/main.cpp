@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
     cli::addInfoCommand(app, ctx);
     cli::addSliceCommand(app, ctx);
     cli::addPhantomCommand(app, ctx);
+    cli::addSampleCommand(app, ctx);
+    cli::addFitCommand(app, ctx);
+    cli::addSegmentCommand(app, ctx);
     cli::addDemoCommand(app, ctx);
 
     log::setSink([&ctx](log::Level level, const std::string& m) {

@@ -2,6 +2,7 @@ cryoatlas_module(core
     error.h
     geometry.cpp
     hash.cpp
+    json_schema.cpp
     log.cpp
     mask.cpp
     parallel.cpp
@@ -11,5 +12,5 @@ cryoatlas_module(core
     voxel.cpp
 )
 target_link_libraries(cryoatlas_core
-    PUBLIC glm::glm TBB::tbb
+    PUBLIC glm::glm TBB::tbb nlohmann_json::nlohmann_json
     PRIVATE OpenSSL::Crypto)

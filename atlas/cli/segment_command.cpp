@@ -1,0 +1,127 @@
+// cryoatlas segment ATLAS --recipe R.json [--preview-z K --out preview.png] [--json]
+// Runs a recipe as a dry run: nothing is written to the atlas. Reports the mask's content hash,
+// voxel count, volume, bounds, component count and the time of each step; the preview draws the
+// mask's outline over the raw colours (or grey values) of slice K.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "atlas/cli/atlas_resolver.h"
+#include "atlas/cli/context.h"
+#include "atlas/core/error.h"
+#include "ingest/slice_stack.h"
+#include "segment/recipe.h"
+
+namespace cryoatlas::cli {
+
+namespace {
+
+struct SegmentOptions {
+    std::string atlas, recipe, out;
+    int64_t previewZ = -1;
+};
+
+/// Slice z of the source as colour: RGB as is, scalars windowed to their slice range.
+Volume<Rgb8> sliceColours(const AnyVolume& source, int64_t z) {
+    const Dims& d = dimsOf(source);
+    Volume<Rgb8> img({d[0], d[1], 1});
+    std::visit([&](const auto& v) {
+        using T = typename std::decay_t<decltype(v)>::value_type;
+        if constexpr (std::is_same_v<T, Rgb8>) {
+            std::copy(v.slice(z), v.slice(z) + d[0] * d[1], img.data());
+        } else {
+            const T* s = v.slice(z);
+            double lo = INFINITY, hi = -INFINITY;
+            for (int64_t i = 0; i < d[0] * d[1]; ++i) {
+                lo = std::min(lo, double(s[i]));
+                hi = std::max(hi, double(s[i]));
+            }
+            const double span = hi > lo ? hi - lo : 1.0;
+            for (int64_t i = 0; i < d[0] * d[1]; ++i) {
+                const auto g = uint8_t(std::clamp(std::lround((double(s[i]) - lo) / span * 255.0), 0L, 255L));
+                img.data()[i] = Rgb8{g, g, g};
+            }
+        }
+    }, source);
+    return img;
+}
+
+void writePreview(const AnyVolume& source, const Mask& mask, int64_t z, const std::string& out) {
+    Volume<Rgb8> img = sliceColours(source, z);
+    const Dims& d = mask.dims();
+    for (int64_t y = 0; y < d[1]; ++y)
+        for (int64_t x = 0; x < d[0]; ++x) {
+            if (!mask.get(x, y, z)) continue;
+            const bool edge = x == 0 || y == 0 || x == d[0] - 1 || y == d[1] - 1 ||
+                              !mask.get(x - 1, y, z) || !mask.get(x + 1, y, z) ||
+                              !mask.get(x, y - 1, z) || !mask.get(x, y + 1, z);
+            if (edge) img(x, y, 0) = Rgb8{255, 255, 0};
+        }
+    ingest::writeSliceImage(AnyVolume(std::move(img)), 0, out);
+}
+
+void run(const SegmentOptions& o, Context& ctx) {
+    ctx.applyThreads();
+    if ((o.previewZ >= 0) != !o.out.empty())
+        throw UsageError("--preview-z and --out go together");
+    const segment::Recipe recipe = segment::readRecipe(o.recipe);
+    const store::Atlas atlas = store::Atlas::open(o.atlas);
+    AtlasResolver resolver(atlas);
+    const AnyVolume& source = resolver.source(recipe.source);  // loading is not a recipe step
+    if (o.previewZ >= dimsOf(source)[2])
+        throw UsageError("--preview-z " + std::to_string(o.previewZ) + " is outside [0, " +
+                         std::to_string(dimsOf(source)[2] - 1) + "]");
+    const auto t0 = std::chrono::steady_clock::now();
+    const segment::RecipeResult r = segment::runRecipe(recipe, resolver);
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (o.previewZ >= 0) writePreview(source, r.mask, o.previewZ, o.out);
+
+    nlohmann::json steps = nlohmann::json::array();
+    std::string text;
+    char line[256];
+    std::snprintf(line, sizeof line, "%s: %lld voxels, %.1f mm^3, %lld component(s) before the choice\n",
+                  recipe.object.empty() ? o.recipe.c_str() : recipe.object.c_str(),
+                  static_cast<long long>(r.stats.voxels), r.stats.volumeMm3,
+                  static_cast<long long>(r.componentCount));
+    text += line;
+    text += "  hash " + r.hash + "\n";
+    if (!r.stats.empty) {
+        std::snprintf(line, sizeof line, "  bounds voxels (%lld,%lld,%lld)-(%lld,%lld,%lld)\n",
+                      static_cast<long long>(r.stats.minVoxel[0]), static_cast<long long>(r.stats.minVoxel[1]),
+                      static_cast<long long>(r.stats.minVoxel[2]), static_cast<long long>(r.stats.maxVoxel[0]),
+                      static_cast<long long>(r.stats.maxVoxel[1]), static_cast<long long>(r.stats.maxVoxel[2]));
+        text += line;
+    }
+    for (const auto& s : r.steps) {
+        steps.push_back({{"step", s.step}, {"seconds", s.seconds}, {"voxels", s.voxels}});
+        std::snprintf(line, sizeof line, "  %-24s %8.1f ms  %12lld voxels\n", s.step.c_str(),
+                      s.seconds * 1e3, static_cast<long long>(s.voxels));
+        text += line;
+    }
+    std::snprintf(line, sizeof line, "  total %.1f ms", total * 1e3);
+    text += line;
+    if (!o.out.empty()) text += "\n  preview -> " + o.out;
+    nlohmann::json doc = {{"object", recipe.object},
+                          {"hash", r.hash},
+                          {"statistics", segment::toJson(r.stats)},
+                          {"componentCount", r.componentCount},
+                          {"steps", steps},
+                          {"seconds", total}};
+    if (!o.out.empty()) doc["preview"] = o.out;
+    ctx.result(doc, text);
+}
+
+}  // namespace
+
+void addSegmentCommand(CLI::App& app, Context& ctx) {
+    auto o = std::make_shared<SegmentOptions>();
+    auto* cmd = app.add_subcommand("segment", "run a recipe (dry run) and report the mask");
+    cmd->add_option("atlas", o->atlas, "atlas directory")->required();
+    cmd->add_option("--recipe", o->recipe, "recipe JSON (schema/recipe.schema.json)")->required();
+    cmd->add_option("--preview-z", o->previewZ, "slice to preview");
+    cmd->add_option("--out", o->out, "preview PNG: the mask outline over the raw slice");
+    addCommonOptions(*cmd, ctx, true);
+    cmd->callback([o, &ctx] { run(*o, ctx); });
+}
+
+}  // namespace cryoatlas::cli

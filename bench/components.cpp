@@ -1,0 +1,332 @@
+// Connected components: our run-based labelling beside OpenVDB's tools::segmentActiveVoxels on
+// the same mask as a MaskGrid, results compared equal as partitions. segmentActiveVoxels joins
+// face neighbours only (tools/LevelSetUtil.h: nodeMaskSegmentation, ConnectNodeMaskSegments), so
+// the comparison is at 6-connectivity; our 18 and 26 figures are printed beside it.
+// Two masks:
+//   - realistic: a thresholded two-octave smooth value-noise field on 512^3, about 30% foreground
+//     in organ-like blobs (the morphology benchmark's mask);
+//   - random binary 384^3 at 50%, the case cc3d quotes (about 60 MVx/s single-threaded, 26-conn).
+//     segmentActiveVoxels builds one grid per component, and white noise has hundreds of
+//     thousands of components, so OpenVDB runs on a 96^3 crop of it only (ours on both).
+// "runs" is labelComponentRuns: the run-length labelling, a full partition with raster-order ids
+// (what selection uses; the like of OpenVDB's per-component grids). "labels" is labelComponents:
+// the same plus the dense uint32 label volume, 4 bytes a voxel to allocate, zero and write.
+// The dense-to-MaskGrid conversion is timed and printed separately. Medians of R runs (default
+// 3 for OpenVDB, 5 for ours). MVx/s counts all voxels of the volume, as cc3d does.
+//   bench_components [--size N] [--random-size N] [--runs R]
+#include <algorithm>
+#include <bit>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetUtil.h>
+
+#include "atlas/core/parallel.h"
+#include "bench_support.h"
+#include "segment/components.h"
+
+using namespace cryoatlas;
+using namespace cryoatlas::segment;
+
+namespace {
+
+using MaskLeaf = openvdb::MaskTree::LeafNodeType;
+
+// Smooth value noise: random lattice values, smoothstep-trilinear between them, two octaves;
+// evaluated separably (z, then y, then x) so a 512^3 field takes well under a second.
+class NoiseField {
+public:
+    NoiseField(int64_t n, uint64_t seed) : mN(n) {
+        std::mt19937_64 rng(seed);
+        std::uniform_real_distribution<float> u(0, 1);
+        for (auto [cell, weight] : {std::pair{int64_t(40), 1.0f}, std::pair{int64_t(13), 0.4f}}) {
+            Octave o;
+            o.cell = cell;
+            o.weight = weight;
+            o.l = n / cell + 2;
+            o.lattice.resize(size_t(o.l * o.l * o.l));
+            for (float& v : o.lattice) v = u(rng);
+            for (int64_t x = 0; x < n; ++x) {
+                o.ix.push_back(int32_t(x / cell));
+                o.tx.push_back(smooth(float(x % cell) / float(cell)));
+            }
+            mOctaves.push_back(std::move(o));
+        }
+    }
+
+    // Field values of slice z, row by row: fn(y, const float* values).
+    template <typename Fn>
+    void slice(int64_t z, Fn&& fn) const {
+        std::vector<std::vector<float>> planes, lines;
+        for (const Octave& o : mOctaves) {
+            const int64_t iz = z / o.cell;
+            const float tz = smooth(float(z % o.cell) / float(o.cell));
+            std::vector<float> p(size_t(o.l * o.l));
+            for (int64_t i = 0; i < o.l * o.l; ++i)
+                p[size_t(i)] = lerp(o.lattice[size_t(i + o.l * o.l * iz)],
+                                    o.lattice[size_t(i + o.l * o.l * (iz + 1))], tz);
+            planes.push_back(std::move(p));
+            lines.emplace_back(size_t(o.l));
+        }
+        std::vector<float> values(static_cast<size_t>(mN));
+        for (int64_t y = 0; y < mN; ++y) {
+            std::fill(values.begin(), values.end(), 0.0f);
+            for (size_t k = 0; k < mOctaves.size(); ++k) {
+                const Octave& o = mOctaves[k];
+                const int64_t iy = y / o.cell;
+                const float ty = smooth(float(y % o.cell) / float(o.cell));
+                for (int64_t ix = 0; ix < o.l; ++ix)
+                    lines[k][size_t(ix)] = lerp(planes[k][size_t(ix + o.l * iy)],
+                                                planes[k][size_t(ix + o.l * (iy + 1))], ty);
+                for (int64_t x = 0; x < mN; ++x) {
+                    const int32_t i = o.ix[size_t(x)];
+                    values[size_t(x)] +=
+                        o.weight * lerp(lines[k][size_t(i)], lines[k][size_t(i + 1)], o.tx[size_t(x)]);
+                }
+            }
+            fn(y, values.data());
+        }
+    }
+
+private:
+    struct Octave {
+        int64_t cell = 1, l = 0;
+        float weight = 1;
+        std::vector<float> lattice;
+        std::vector<int32_t> ix;
+        std::vector<float> tx;
+    };
+    static float smooth(float t) { return t * t * (3 - 2 * t); }
+    static float lerp(float a, float b, float t) { return a + (b - a) * t; }
+
+    int64_t mN;
+    std::vector<Octave> mOctaves;
+};
+
+// The field thresholded at its `fraction` upper quantile (from a 4096-bin histogram), zero
+// within `margin` voxels of the border.
+Mask blobMask(int64_t n, double fraction, int64_t margin, uint64_t seed) {
+    const NoiseField field(n, seed);
+    constexpr int kBins = 4096;
+    constexpr float kMax = 1.4f;  // weights 1 + 0.4
+    using Histogram = std::vector<int64_t>;
+    const Histogram hist = parallelReduce(
+        int64_t(0), n, 4, Histogram(kBins, 0),
+        [&](int64_t z0, int64_t z1) {
+            Histogram h(kBins, 0);
+            for (int64_t z = z0; z < z1; ++z)
+                field.slice(z, [&](int64_t, const float* v) {
+                    for (int64_t x = 0; x < n; ++x)
+                        ++h[size_t(std::clamp(int(v[x] / kMax * kBins), 0, kBins - 1))];
+                });
+            return h;
+        },
+        [](Histogram a, const Histogram& b) {
+            for (size_t i = 0; i < a.size(); ++i) a[i] += b[i];
+            return a;
+        });
+    int64_t above = 0;
+    int bin = kBins;
+    while (bin > 0 && double(above + hist[size_t(bin - 1)]) <= fraction * double(n * n * n))
+        above += hist[size_t(--bin)];
+    const float threshold = float(bin) / kBins * kMax;
+    Mask m({n, n, n});
+    parallelFor(margin, n - margin, 1, [&](int64_t z) {
+        field.slice(z, [&](int64_t y, const float* v) {
+            if (y < margin || y >= n - margin) return;
+            uint64_t* row = m.row(y, z);
+            for (int64_t x = margin; x < n - margin; ++x)
+                if (v[x] >= threshold) row[x >> 6] |= uint64_t(1) << (x & 63);
+        });
+    });
+    return m;
+}
+
+// Dense mask to MaskGrid: leaves built in parallel (a leaf's word x holds bit 8 y + z), then
+// added to the tree in order.
+openvdb::MaskGrid::Ptr toGrid(const Mask& m) {
+    const int64_t bx = (m.dim(0) + 7) / 8, by = (m.dim(1) + 7) / 8, bz = (m.dim(2) + 7) / 8;
+    std::vector<MaskLeaf*> leaves(size_t(bx * by * bz), nullptr);
+    parallelFor(0, bz, 1, [&](int64_t kz) {
+        for (int64_t ky = 0; ky < by; ++ky)
+            for (int64_t kx = 0; kx < bx; ++kx) {
+                uint64_t words[8] = {};
+                bool any = false;
+                const int64_t x0 = 8 * kx, y0 = 8 * ky, z0 = 8 * kz;
+                for (int64_t z = z0; z < std::min(z0 + 8, m.dim(2)); ++z)
+                    for (int64_t y = y0; y < std::min(y0 + 8, m.dim(1)); ++y) {
+                        const uint64_t byte = (m.row(y, z)[x0 >> 6] >> (x0 & 63)) & 0xffu;
+                        for (uint64_t b = byte; b; b &= b - 1)
+                            words[std::countr_zero(b)] |= uint64_t(1) << (8 * (y - y0) + (z - z0));
+                        any = any || byte;
+                    }
+                if (!any) continue;
+                auto* leaf = new MaskLeaf(openvdb::Coord(int(x0), int(y0), int(z0)), false);
+                for (int i = 0; i < 8; ++i) leaf->getValueMask().getWord<uint64_t>(i) = words[i];
+                leaves[size_t(kx + bx * (ky + by * kz))] = leaf;
+            }
+    });
+    auto grid = openvdb::MaskGrid::create();
+    for (MaskLeaf* leaf : leaves)
+        if (leaf) grid->tree().addLeaf(leaf);
+    return grid;
+}
+
+double median(std::vector<double> t) {
+    std::sort(t.begin(), t.end());
+    return t.size() % 2 ? t[t.size() / 2] : 0.5 * (t[t.size() / 2 - 1] + t[t.size() / 2]);
+}
+
+double seconds(const std::chrono::steady_clock::time_point& a) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+}
+
+
+Mask randomMask(int64_t n, double density, uint64_t seed) {
+    Mask m({n, n, n});
+    std::mt19937_64 rng(seed);
+    std::bernoulli_distribution on(density);
+    for (int64_t z = 0; z < n; ++z)
+        for (int64_t y = 0; y < n; ++y) {
+            uint64_t* row = m.row(y, z);
+            for (int64_t x = 0; x < n; ++x)
+                if (on(rng)) row[x >> 6] |= uint64_t(1) << (x & 63);
+        }
+    return m;
+}
+
+Mask crop(const Mask& m, int64_t n) {
+    Mask out({n, n, n});
+    for (int64_t z = 0; z < n; ++z)
+        for (int64_t y = 0; y < n; ++y)
+            for (int64_t x = 0; x < n; ++x)
+                if (m.get(x, y, z)) out.set(x, y, z, true);
+    return out;
+}
+
+template <typename Fn>
+double timeMedian(int runs, Fn&& fn) {
+    std::vector<double> t;
+    for (int r = 0; r < runs; ++r) {
+        const auto a = std::chrono::steady_clock::now();
+        fn(r);
+        t.push_back(seconds(a));
+    }
+    return median(t);
+}
+
+// True when the OpenVDB segments are exactly our components: each segment's voxels carry one
+// label of ours, no label is used twice, and the counts agree.
+bool samePartition(const std::vector<openvdb::MaskGrid::Ptr>& segments, const ComponentLabels& l) {
+    if (int64_t(segments.size()) != l.count) return false;
+    std::vector<uint8_t> used(size_t(l.count) + 1, 0);
+    for (const auto& segment : segments) {
+        uint32_t label = 0;
+        int64_t n = 0;
+        for (auto it = segment->cbeginValueOn(); it; ++it) {
+            openvdb::CoordBBox box;
+            it.getBoundingBox(box);
+            for (auto c = box.begin(); c; ++c) {
+                const openvdb::Coord p = *c;
+                if (!l.labels.contains(p.x(), p.y(), p.z())) return false;
+                const uint32_t v = l.labels(p.x(), p.y(), p.z());
+                if (v == 0 || (n > 0 && v != label)) return false;
+                label = v;
+                ++n;
+            }
+        }
+        if (n == 0 || used[label] || l.sizes[label - 1] != n) return false;
+        used[label] = 1;
+    }
+    return true;
+}
+
+struct Figures {
+    double labels = 0, runs = 0;
+};
+
+Figures timeOurs(const Mask& m, Connectivity c, int runs) {
+    Figures f;
+    f.labels = timeMedian(runs, [&](int) { const ComponentLabels l = labelComponents(m, c); });
+    f.runs = timeMedian(runs, [&](int) { const ComponentRuns r = labelComponentRuns(m, c); });
+    return f;
+}
+
+double mvx(const Mask& m, double s) { return double(voxelCount(m.dims())) / s / 1e6; }
+
+// Ours at the given connectivities and 1/2 threads, and OpenVDB (6, same threads) when
+// `withPeer`.
+bool compare(const char* title, const Mask& m, int runs, bool withPeer,
+             const std::vector<Connectivity>& connectivities) {
+    std::printf("\n%s: %s, %.1f%% foreground\n", title, formatDims(m.dims()).c_str(),
+                100.0 * double(m.count()) / double(voxelCount(m.dims())));
+    openvdb::MaskGrid::Ptr grid;
+    if (withPeer) {
+        const double tc = timeMedian(runs, [&](int) { grid = toGrid(m); });
+        std::printf("  dense mask -> MaskGrid conversion: %.1f ms (not in the OpenVDB figures)\n",
+                    1e3 * tc);
+    }
+    bool equal = true;
+    for (int threads : {1, 2}) {
+        ThreadLimit limit(threads);
+        for (Connectivity c : connectivities) {
+            const Figures f = timeOurs(m, c, runs);
+            const int64_t count = int64_t(componentSizes(m, c).size());
+            std::printf("  %d thr %2d-conn  ours runs %8.1f ms (%6.0f MVx/s) | labels %8.1f ms "
+                        "(%6.0f MVx/s) | %lld components",
+                        ThreadLimit::current(), int(c), 1e3 * f.runs, mvx(m, f.runs),
+                        1e3 * f.labels, mvx(m, f.labels), (long long)count);
+            if (withPeer && c == Connectivity::Face6) {
+                const int peerRuns = std::max(1, std::min(runs, 3));
+                std::vector<openvdb::MaskGrid::Ptr> segments;
+                const double tv = timeMedian(peerRuns, [&](int) {
+                    segments.clear();
+                    openvdb::tools::segmentActiveVoxels(*grid, segments);
+                });
+                const bool same = samePartition(segments, labelComponents(m, c));
+                equal = equal && same;
+                std::printf("\n                openvdb segmentActiveVoxels %8.1f ms (%6.1f MVx/s) | "
+                            "ratio runs %6.1fx, labels %6.1fx | partitions equal %s",
+                            1e3 * tv, mvx(m, tv), tv / f.runs, tv / f.labels,
+                            same ? "yes" : "NO");
+            }
+            std::printf("\n");
+        }
+    }
+    return equal;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    int64_t n = 512, nRandom = 384;
+    int runs = 5;
+    for (int i = 1; i + 1 < argc; i += 2) {
+        if (!std::strcmp(argv[i], "--size")) n = std::atoll(argv[i + 1]);
+        if (!std::strcmp(argv[i], "--random-size")) nRandom = std::atoll(argv[i + 1]);
+        if (!std::strcmp(argv[i], "--runs")) runs = std::atoi(argv[i + 1]);
+    }
+    openvdb::initialize();
+    std::printf("connected components, medians of %d runs (OpenVDB: up to 3)\n", runs);
+    const std::vector<Connectivity> all{Connectivity::Face6, Connectivity::FaceEdge18,
+                                        Connectivity::Full26};
+    const std::vector<Connectivity> faceAndFull{Connectivity::Face6, Connectivity::Full26};
+    bool equal = compare("smooth-noise blobs", blobMask(n, 0.30, 0, 1), runs, true, all);
+    // White noise is slow for every labeller (a run per 4 voxels, unpredictable merges): fewer runs.
+    const Mask noise = randomMask(nRandom, 0.5, 2);
+    compare("random binary (cc3d's case; cc3d: ~60 MVx/s, 1 thread, 26-conn)", noise,
+            std::min(runs, 3), false, faceAndFull);
+    equal = compare("random binary, 96^3 crop for OpenVDB",
+                    crop(noise, std::min<int64_t>(96, nRandom)), std::min(runs, 3), true,
+                    faceAndFull) &&
+            equal;
+    std::printf("\ngoal: >= 20x OpenVDB; partitions %s\n", equal ? "all equal" : "DIFFER");
+    return equal ? 0 : 1;
+}

@@ -1,0 +1,319 @@
+#include "segment/components.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+
+#include "atlas/core/error.h"
+#include "atlas/core/parallel.h"
+
+namespace cryoatlas::segment {
+
+namespace {
+
+using Run = ComponentRun;
+
+// A neighbour row already scanned in raster order, and the x tolerance at which runs touch.
+struct NeighbourRow {
+    int64_t dy;
+    int64_t dz;
+    uint32_t tolerance;
+};
+
+std::vector<NeighbourRow> neighbourRows(Connectivity c) {
+    switch (c) {
+        case Connectivity::Face6: return {{-1, 0, 0}, {0, -1, 0}};
+        case Connectivity::FaceEdge18: return {{-1, 0, 1}, {0, -1, 1}, {-1, -1, 0}, {1, -1, 0}};
+        case Connectivity::Full26: return {{-1, 0, 1}, {0, -1, 1}, {-1, -1, 1}, {1, -1, 1}};
+    }
+    throw UsageError("connectivity must be 6, 18 or 26");
+}
+
+using RunLabelling = ComponentRuns;
+
+// Run starts and ends of one word: bit p of `starts` set where voxel p is set and p - 1 is not,
+// bit p of `ends` set where p is clear and p - 1 set (the run ended at p, exclusive).
+struct Edges {
+    uint64_t starts;
+    uint64_t ends;
+};
+inline Edges edges(uint64_t w, uint64_t carry) {
+    const uint64_t shifted = (w << 1) | carry;
+    return {w & ~shifted, ~w & shifted};
+}
+
+void extractRuns(const Mask& mask, RunLabelling& out, bool threaded) {
+    const int64_t words = mask.wordsPerRow(), ny = mask.dim(1), rows = mask.rowCount();
+    constexpr int64_t kRowGrain = 1024;
+    out.rowStart.assign(size_t(rows + 1), 0);
+    parallelChunks(0, rows, kRowGrain, [&](int64_t r0, int64_t r1) {
+        for (int64_t r = r0; r < r1; ++r) {
+            const uint64_t* row = mask.row(r % ny, r / ny);
+            int64_t n = 0;
+            uint64_t carry = 0;
+            for (int64_t i = 0; i < words; ++i) {
+                n += std::popcount(edges(row[i], carry).starts);
+                carry = row[i] >> 63;
+            }
+            out.rowStart[size_t(r + 1)] = n;
+        }
+    }, threaded);
+    for (int64_t r = 0; r < rows; ++r) out.rowStart[size_t(r + 1)] += out.rowStart[size_t(r)];
+    const int64_t total = out.rowStart[size_t(rows)];
+    if (total >= int64_t(std::numeric_limits<uint32_t>::max()))
+        throw InputError("mask " + formatDims(mask.dims()) + " has " + std::to_string(total) +
+                         " runs of set voxels; connected components handles fewer than 2^32 - 1");
+    out.runs.resize(size_t(total));
+    parallelChunks(0, rows, kRowGrain, [&](int64_t r0, int64_t r1) {
+        for (int64_t r = r0; r < r1; ++r) {
+            const uint64_t* row = mask.row(r % ny, r / ny);
+            Run* runs = out.runs.data() + out.rowStart[size_t(r)];
+            int64_t ns = 0, ne = 0;
+            uint64_t carry = 0;
+            for (int64_t i = 0; i < words; ++i) {
+                Edges e = edges(row[i], carry);
+                carry = row[i] >> 63;
+                const uint32_t base = uint32_t(64 * i);
+                // Starts and ends alternate, so filling them separately pairs them up.
+                for (; e.starts; e.starts &= e.starts - 1)
+                    runs[ns++].x0 = base + uint32_t(std::countr_zero(e.starts));
+                for (; e.ends; e.ends &= e.ends - 1)
+                    runs[ne++].x1 = base + uint32_t(std::countr_zero(e.ends));
+            }
+            if (ne < ns) runs[ne].x1 = uint32_t(64 * words);  // run reaches dims.x (x % 64 == 0)
+        }
+    }, threaded);
+}
+
+inline uint32_t findRoot(uint32_t* parent, uint32_t x) {
+    while (parent[x] != x) {
+        parent[x] = parent[parent[x]];  // path halving keeps parent[i] <= i
+        x = parent[x];
+    }
+    return x;
+}
+
+// Joins the runs of row `cur` to the touching runs of an earlier neighbour row `nb`: a merge of
+// two sorted run lists that always advances the run ending first (so a run is compared only with
+// the runs it may touch). The roots of the two current runs are cached: only this loop links
+// roots of these rows' sets here, and after a link both caches hold the new (smaller) root.
+inline void joinRows(const RunLabelling& t, uint32_t* parent, int64_t cur, int64_t nb,
+                     uint32_t tol) {
+    constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
+    int64_t i = t.rowStart[size_t(cur)], j = t.rowStart[size_t(nb)];
+    const int64_t iEnd = t.rowStart[size_t(cur + 1)], jEnd = t.rowStart[size_t(nb + 1)];
+    const Run* runs = t.runs.data();
+    uint32_t ri = kNone, rj = kNone;
+    while (i < iEnd && j < jEnd) {
+        const Run a = runs[i], b = runs[j];
+        if (uint64_t(a.x1) + tol > b.x0 && uint64_t(b.x1) + tol > a.x0) {
+            if (ri == kNone) ri = findRoot(parent, uint32_t(i));
+            if (rj == kNone) rj = findRoot(parent, uint32_t(j));
+            if (ri < rj) {
+                parent[rj] = ri;
+                rj = ri;
+            } else if (rj < ri) {
+                parent[ri] = rj;
+                ri = rj;
+            }
+        }
+        if (a.x1 < b.x1) {
+            ++i;
+            ri = kNone;
+        } else {
+            ++j;
+            rj = kNone;
+        }
+    }
+}
+
+RunLabelling labelRuns(const Mask& mask, Connectivity connectivity, bool threaded) {
+    if (mask.dim(0) >= (int64_t(1) << 32))
+        throw InputError("mask " + formatDims(mask.dims()) +
+                         " is too wide for connected components (dims.x must be < 2^32)");
+    const std::vector<NeighbourRow> nbs = neighbourRows(connectivity);
+    RunLabelling t;
+    t.dims = mask.dims();
+    extractRuns(mask, t, threaded);
+    const int64_t n = int64_t(t.runs.size()), ny = mask.dim(1), nz = mask.dim(2);
+    std::vector<uint32_t> parentStore(static_cast<size_t>(n));
+    uint32_t* parent = parentStore.data();
+    parallelChunks(0, n, int64_t(1) << 20, [&](int64_t b, int64_t e) {
+        for (int64_t i = b; i < e; ++i) parent[i] = uint32_t(i);
+    }, threaded);
+
+    // Slabs of z: unions inside a slab touch only that slab's runs, so slabs run concurrently.
+    constexpr int64_t kSlabDepth = 8;
+    auto joinRow = [&](int64_t y, int64_t z, bool boundaryOnly, int64_t zMin) {
+        const int64_t cur = y + ny * z;
+        for (const NeighbourRow& nb : nbs) {
+            if (boundaryOnly && nb.dz == 0) continue;
+            const int64_t yy = y + nb.dy, zz = z + nb.dz;
+            if (yy < 0 || yy >= ny || zz < zMin) continue;
+            joinRows(t, parent, cur, yy + ny * zz, nb.tolerance);
+        }
+    };
+    parallelChunks(0, nz, kSlabDepth, [&](int64_t z0, int64_t z1) {
+        for (int64_t z = z0; z < z1; ++z)
+            for (int64_t y = 0; y < ny; ++y) joinRow(y, z, false, z0);
+    }, threaded);
+    for (int64_t z = kSlabDepth; z < nz; z += kSlabDepth)
+        for (int64_t y = 0; y < ny; ++y) joinRow(y, z, true, 0);
+
+    // Roots in ascending order are the components in raster order of their first voxel; a
+    // parent precedes its child, so its label is known when the child is reached.
+    uint32_t count = 0;
+    Run* runs = t.runs.data();
+    for (int64_t i = 0; i < n; ++i) {
+        const uint32_t p = parent[i];
+        runs[i].label = p == uint32_t(i) ? ++count : runs[p].label;
+    }
+    t.count = count;
+    t.sizes.assign(count, 0);
+    for (int64_t i = 0; i < n; ++i) t.sizes[runs[i].label - 1] += int64_t(runs[i].x1 - runs[i].x0);
+    return t;
+}
+
+// Sets bits [x0, x1) of a row.
+inline void setBits(uint64_t* row, int64_t x0, int64_t x1) {
+    int64_t w0 = x0 >> 6;
+    const int64_t w1 = (x1 - 1) >> 6;
+    const uint64_t first = ~uint64_t(0) << (x0 & 63);
+    const uint64_t last = ~uint64_t(0) >> (63 - ((x1 - 1) & 63));
+    if (w0 == w1) {
+        row[w0] |= first & last;
+        return;
+    }
+    row[w0++] |= first;
+    for (; w0 < w1; ++w0) row[w0] = ~uint64_t(0);
+    row[w1] |= last;
+}
+
+std::string formatSeed(const VoxelIndex& s) {
+    return "(" + std::to_string(s[0]) + ", " + std::to_string(s[1]) + ", " + std::to_string(s[2]) +
+           ")";
+}
+
+}  // namespace
+
+Connectivity connectivityFromInt(int neighbours) {
+    switch (neighbours) {
+        case 6: return Connectivity::Face6;
+        case 18: return Connectivity::FaceEdge18;
+        case 26: return Connectivity::Full26;
+        default:
+            throw InputError("connectivity " + std::to_string(neighbours) +
+                             " is not supported; valid: 6, 18, 26");
+    }
+}
+
+uint32_t ComponentRuns::labelAt(int64_t x, int64_t y, int64_t z) const {
+    if (x < 0 || y < 0 || z < 0 || x >= dims[0] || y >= dims[1] || z >= dims[2]) return 0;
+    const int64_t r = y + dims[1] * z;
+    const ComponentRun* b = runs.data() + rowStart[size_t(r)];
+    const ComponentRun* e = runs.data() + rowStart[size_t(r + 1)];
+    // The last run starting at or before x, if it reaches past x.
+    const ComponentRun* it = std::upper_bound(
+        b, e, uint64_t(x), [](uint64_t v, const ComponentRun& run) { return v < run.x0; });
+    return it != b && uint64_t(x) < (it - 1)->x1 ? (it - 1)->label : 0;
+}
+
+ComponentRuns labelComponentRuns(const Mask& mask, Connectivity connectivity, bool threaded) {
+    return labelRuns(mask, connectivity, threaded);
+}
+
+ComponentLabels labelComponents(const Mask& mask, Connectivity connectivity, bool threaded) {
+    RunLabelling t = labelRuns(mask, connectivity, threaded);
+    ComponentLabels out;
+    out.labels = Volume<uint32_t>(mask.dims(), 0, mask.geometry());
+    out.count = t.count;
+    const int64_t ny = mask.dim(1);
+    parallelChunks(0, mask.rowCount(), 1024, [&](int64_t r0, int64_t r1) {
+        for (int64_t r = r0; r < r1; ++r) {
+            uint32_t* dst = &out.labels(0, r % ny, r / ny);
+            for (int64_t i = t.rowStart[size_t(r)]; i < t.rowStart[size_t(r + 1)]; ++i) {
+                const Run run = t.runs[size_t(i)];
+                std::fill(dst + run.x0, dst + run.x1, run.label);
+            }
+        }
+    }, threaded);
+    out.sizes = std::move(t.sizes);
+    return out;
+}
+
+std::vector<int64_t> componentSizes(const Mask& mask, Connectivity connectivity, bool threaded) {
+    return labelRuns(mask, connectivity, threaded).sizes;
+}
+
+VoxelIndex voxelFromWorldSeed(const Geometry& geometry, const glm::dvec3& world) {
+    if (!std::isfinite(world.x) || !std::isfinite(world.y) || !std::isfinite(world.z))
+        throw InputError("component seed (" + std::to_string(world.x) + ", " +
+                         std::to_string(world.y) + ", " + std::to_string(world.z) +
+                         ") mm is not finite");
+    const glm::dvec4 v = geometry.voxelFromWorld() * glm::dvec4(world, 1.0);
+    VoxelIndex out{};
+    for (int a = 0; a < 3; ++a) {
+        // Far outside any volume: clamp before converting so the conversion is defined.
+        const double c = std::clamp(std::round(v[a]), -9.0e15, 9.0e15);
+        out[size_t(a)] = int64_t(c);
+    }
+    return out;
+}
+
+Mask selectComponents(const Mask& mask, const ComponentChoice& choice, bool threaded) {
+    using Mode = ComponentChoice::Mode;
+    std::vector<VoxelIndex> seeds = choice.seeds;
+    if (choice.mode == Mode::Seeds) {
+        for (const glm::dvec3& w : choice.worldSeeds)
+            seeds.push_back(voxelFromWorldSeed(mask.geometry(), w));
+        if (seeds.empty())
+            throw InputError("component choice by seeds needs at least one seed point");
+        for (const VoxelIndex& s : seeds)
+            if (!mask.contains(s[0], s[1], s[2]))
+                throw InputError("component seed " + formatSeed(s) + " lies outside the volume " +
+                                 formatDims(mask.dims()) + " (valid: 0 <= x < " +
+                                 std::to_string(mask.dim(0)) + ", and so on)");
+            else if (!mask.get(s[0], s[1], s[2]))
+                throw InputError("component seed " + formatSeed(s) +
+                                 " lies on a background voxel; seeds must be on the mask");
+    }
+    if (choice.mode == Mode::MinimumSize && choice.minimumSize < 1)
+        throw InputError("component minimum size must be >= 1 voxel, got " +
+                         std::to_string(choice.minimumSize));
+
+    const RunLabelling t = labelRuns(mask, choice.connectivity, threaded);
+    std::vector<uint8_t> keep(t.sizes.size() + 1, 0);  // by 1-based id
+    switch (choice.mode) {
+        case Mode::Seeds:
+            for (const VoxelIndex& s : seeds) {
+                keep[t.labelAt(s[0], s[1], s[2])] = 1;  // non-zero: the seed is on the mask
+            }
+            break;
+        case Mode::Largest: {
+            int64_t best = -1;
+            for (size_t i = 0; i < t.sizes.size(); ++i)
+                if (best < 0 || t.sizes[i] > t.sizes[size_t(best)]) best = int64_t(i);
+            if (best >= 0) keep[size_t(best + 1)] = 1;
+            break;
+        }
+        case Mode::MinimumSize:
+            for (size_t i = 0; i < t.sizes.size(); ++i)
+                keep[i + 1] = t.sizes[i] >= choice.minimumSize;
+            break;
+    }
+
+    Mask out(mask.dims(), mask.geometry());
+    const int64_t ny = mask.dim(1);
+    parallelChunks(0, mask.rowCount(), 1024, [&](int64_t r0, int64_t r1) {
+        for (int64_t r = r0; r < r1; ++r) {
+            uint64_t* row = out.row(r % ny, r / ny);
+            for (int64_t i = t.rowStart[size_t(r)]; i < t.rowStart[size_t(r + 1)]; ++i)
+                if (keep[t.runs[size_t(i)].label])
+                    setBits(row, t.runs[size_t(i)].x0, t.runs[size_t(i)].x1);
+        }
+    }, threaded);
+    return out;
+}
+
+}  // namespace cryoatlas::segment

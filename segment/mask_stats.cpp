@@ -1,0 +1,84 @@
+#include "segment/mask_stats.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+
+#include "atlas/core/parallel.h"
+
+namespace cryoatlas::segment {
+
+namespace {
+
+struct Partial {
+    int64_t voxels = 0;
+    Dims lo{INT64_MAX, INT64_MAX, INT64_MAX}, hi{-1, -1, -1};
+};
+
+}  // namespace
+
+MaskStats maskStats(const Mask& mask, bool threaded) {
+    const Dims& d = mask.dims();
+    const Partial p = parallelReduce(
+        int64_t(0), d[2], int64_t(1), Partial{},
+        [&](int64_t zb, int64_t ze) {
+            Partial q;
+            for (int64_t z = zb; z < ze; ++z)
+                for (int64_t y = 0; y < d[1]; ++y) {
+                    const uint64_t* row = mask.row(y, z);
+                    for (int64_t w = 0; w < mask.wordsPerRow(); ++w) {
+                        if (!row[w]) continue;
+                        q.voxels += std::popcount(row[w]);
+                        const int64_t x0 = w * 64 + std::countr_zero(row[w]);
+                        const int64_t x1 = w * 64 + 63 - std::countl_zero(row[w]);
+                        q.lo = {std::min(q.lo[0], x0), std::min(q.lo[1], y), std::min(q.lo[2], z)};
+                        q.hi = {std::max(q.hi[0], x1), std::max(q.hi[1], y), std::max(q.hi[2], z)};
+                    }
+                }
+            return q;
+        },
+        [](Partial a, const Partial& b) {
+            a.voxels += b.voxels;
+            for (int i = 0; i < 3; ++i) {
+                a.lo[i] = std::min(a.lo[i], b.lo[i]);
+                a.hi[i] = std::max(a.hi[i], b.hi[i]);
+            }
+            return a;
+        },
+        threaded);
+
+    MaskStats s;
+    s.voxels = p.voxels;
+    const glm::dmat4 w = mask.geometry().worldFromVoxel();
+    const double voxelVolume = std::abs(glm::determinant(glm::dmat3(w)));
+    s.volumeMm3 = double(p.voxels) * voxelVolume;
+    s.empty = p.voxels == 0;
+    if (s.empty) return s;
+    s.minVoxel = p.lo;
+    s.maxVoxel = p.hi;
+    s.minMm = glm::dvec3(INFINITY);
+    s.maxMm = glm::dvec3(-INFINITY);
+    for (int c = 0; c < 8; ++c) {
+        const glm::dvec3 corner((c & 1) ? p.hi[0] + 0.5 : p.lo[0] - 0.5,
+                                (c & 2) ? p.hi[1] + 0.5 : p.lo[1] - 0.5,
+                                (c & 4) ? p.hi[2] + 0.5 : p.lo[2] - 0.5);
+        const glm::dvec3 q = glm::dvec3(w * glm::dvec4(corner, 1.0));
+        s.minMm = glm::min(s.minMm, q);
+        s.maxMm = glm::max(s.maxMm, q);
+    }
+    return s;
+}
+
+nlohmann::json toJson(const MaskStats& s) {
+    nlohmann::json j = {{"voxels", s.voxels}, {"volumeMm3", s.volumeMm3}};
+    if (!s.empty)
+        j["bounds"] = {{"minVoxel", s.minVoxel},
+                       {"maxVoxel", s.maxVoxel},
+                       {"minMm", {s.minMm.x, s.minMm.y, s.minMm.z}},
+                       {"maxMm", {s.maxMm.x, s.maxMm.y, s.maxMm.z}}};
+    else
+        j["bounds"] = nullptr;
+    return j;
+}
+
+}  // namespace cryoatlas::segment

@@ -1,0 +1,24 @@
+// What is recorded about a mask: its voxel count, its volume in mm^3 (count times the volume of
+// one voxel, |det| of the voxel's world axes), and its bounds, as a voxel index box and as the
+// world-mm box of those voxels' extents.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "atlas/core/mask.h"
+
+namespace cryoatlas::segment {
+
+struct MaskStats {
+    int64_t voxels = 0;
+    double volumeMm3 = 0.0;
+    bool empty = true;
+    Dims minVoxel{0, 0, 0}, maxVoxel{0, 0, 0};  ///< inclusive, when not empty
+    glm::dvec3 minMm{0.0}, maxMm{0.0};          ///< world box of the voxels' extents
+};
+
+/// Single pass over the words; threaded over slices, result independent of threads.
+MaskStats maskStats(const Mask& mask, bool threaded = true);
+nlohmann::json toJson(const MaskStats& stats);
+
+}  // namespace cryoatlas::segment
