@@ -87,8 +87,8 @@ public:
                                                 planes[k][size_t(ix + o.l * (iy + 1))], ty);
                 for (int64_t x = 0; x < mN; ++x) {
                     const int32_t i = o.ix[size_t(x)];
-                    values[size_t(x)] +=
-                        o.weight * lerp(lines[k][size_t(i)], lines[k][size_t(i + 1)], o.tx[size_t(x)]);
+                    values[size_t(x)] += o.weight * lerp(lines[k][size_t(i)],
+                                                         lines[k][size_t(i + 1)], o.tx[size_t(x)]);
                 }
             }
             fn(y, values.data());
@@ -188,7 +188,6 @@ double seconds(const std::chrono::steady_clock::time_point& a) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
 }
 
-
 Mask randomMask(int64_t n, double density, uint64_t seed) {
     Mask m({n, n, n});
     std::mt19937_64 rng(seed);
@@ -279,10 +278,11 @@ bool compare(const char* title, const Mask& m, int runs, bool withPeer,
         for (Connectivity c : connectivities) {
             const Figures f = timeOurs(m, c, runs);
             const int64_t count = int64_t(componentSizes(m, c).size());
-            std::printf("  %d thr %2d-conn  ours runs %8.1f ms (%6.0f MVx/s) | labels %8.1f ms "
-                        "(%6.0f MVx/s) | %lld components",
-                        ThreadLimit::current(), int(c), 1e3 * f.runs, mvx(m, f.runs),
-                        1e3 * f.labels, mvx(m, f.labels), (long long)count);
+            std::printf(
+                "  %d thr %2d-conn  ours runs %8.1f ms (%6.0f MVx/s) | labels %8.1f ms "
+                "(%6.0f MVx/s) | %lld components",
+                ThreadLimit::current(), int(c), 1e3 * f.runs, mvx(m, f.runs), 1e3 * f.labels,
+                mvx(m, f.labels), (long long)count);
             if (withPeer && c == Connectivity::Face6) {
                 const int peerRuns = std::max(1, std::min(runs, 3));
                 std::vector<openvdb::MaskGrid::Ptr> segments;
@@ -292,10 +292,10 @@ bool compare(const char* title, const Mask& m, int runs, bool withPeer,
                 });
                 const bool same = samePartition(segments, labelComponents(m, c));
                 equal = equal && same;
-                std::printf("\n                openvdb segmentActiveVoxels %8.1f ms (%6.1f MVx/s) | "
-                            "ratio runs %6.1fx, labels %6.1fx | partitions equal %s",
-                            1e3 * tv, mvx(m, tv), tv / f.runs, tv / f.labels,
-                            same ? "yes" : "NO");
+                std::printf(
+                    "\n                openvdb segmentActiveVoxels %8.1f ms (%6.1f MVx/s) | "
+                    "ratio runs %6.1fx, labels %6.1fx | partitions equal %s",
+                    1e3 * tv, mvx(m, tv), tv / f.runs, tv / f.labels, same ? "yes" : "NO");
             }
             std::printf("\n");
         }
@@ -319,14 +319,15 @@ int main(int argc, char** argv) {
                                         Connectivity::Full26};
     const std::vector<Connectivity> faceAndFull{Connectivity::Face6, Connectivity::Full26};
     bool equal = compare("smooth-noise blobs", blobMask(n, 0.30, 0, 1), runs, true, all);
-    // White noise is slow for every labeller (a run per 4 voxels, unpredictable merges): fewer runs.
+    // White noise is slow for every labeller (a run per 4 voxels, unpredictable merges): fewer
+    // runs.
     const Mask noise = randomMask(nRandom, 0.5, 2);
     compare("random binary (cc3d's case; cc3d: ~60 MVx/s, 1 thread, 26-conn)", noise,
             std::min(runs, 3), false, faceAndFull);
-    equal = compare("random binary, 96^3 crop for OpenVDB",
-                    crop(noise, std::min<int64_t>(96, nRandom)), std::min(runs, 3), true,
-                    faceAndFull) &&
-            equal;
+    equal =
+        compare("random binary, 96^3 crop for OpenVDB", crop(noise, std::min<int64_t>(96, nRandom)),
+                std::min(runs, 3), true, faceAndFull) &&
+        equal;
     std::printf("\ngoal: >= 20x OpenVDB; partitions %s\n", equal ? "all equal" : "DIFFER");
     return equal ? 0 : 1;
 }

@@ -81,8 +81,8 @@ public:
                                                 planes[k][size_t(ix + o.l * (iy + 1))], ty);
                 for (int64_t x = 0; x < mN; ++x) {
                     const int32_t i = o.ix[size_t(x)];
-                    values[size_t(x)] +=
-                        o.weight * lerp(lines[k][size_t(i)], lines[k][size_t(i + 1)], o.tx[size_t(x)]);
+                    values[size_t(x)] += o.weight * lerp(lines[k][size_t(i)],
+                                                         lines[k][size_t(i + 1)], o.tx[size_t(x)]);
                 }
             }
             fn(y, values.data());
@@ -184,8 +184,10 @@ bool fromGrid(openvdb::MaskGrid& grid, Mask& out) {
             for (uint64_t w = mask.getWord<uint64_t>(i); w; w &= w - 1) {
                 const int b = std::countr_zero(w);
                 const int64_t x = o.x() + i, y = o.y() + (b >> 3), z = o.z() + (b & 7);
-                if (!out.contains(x, y, z)) inside = false;
-                else out.set(x, y, z, true);
+                if (!out.contains(x, y, z))
+                    inside = false;
+                else
+                    out.set(x, y, z, true);
             }
     }
     return inside;
@@ -212,10 +214,11 @@ int main(int argc, char** argv) {
     openvdb::initialize();
     const auto t0 = std::chrono::steady_clock::now();
     const Mask mask = blobMask(n, 0.30, 2, 1);
-    std::printf("morphology on a %lld^3 smooth-noise blob mask: %.1f%% foreground (made in %.2f s),"
-                " median of %d runs\n",
-                (long long)n, 100.0 * double(mask.count()) / double(voxelCount(mask.dims())),
-                seconds(t0), runs);
+    std::printf(
+        "morphology on a %lld^3 smooth-noise blob mask: %.1f%% foreground (made in %.2f s),"
+        " median of %d runs\n",
+        (long long)n, 100.0 * double(mask.count()) / double(voxelCount(mask.dims())), seconds(t0),
+        runs);
 
     openvdb::MaskGrid::Ptr grid;
     {
@@ -225,9 +228,10 @@ int main(int argc, char** argv) {
             grid = toGrid(mask);
             t.push_back(seconds(a));
         }
-        std::printf("dense mask -> MaskGrid conversion (%zu leaves), %d threads: %.1f ms "
-                    "(not in the OpenVDB figures)\n",
-                    size_t(grid->tree().leafCount()), ThreadLimit::current(), 1e3 * median(t));
+        std::printf(
+            "dense mask -> MaskGrid conversion (%zu leaves), %d threads: %.1f ms "
+            "(not in the OpenVDB figures)\n",
+            size_t(grid->tree().leafCount()), ThreadLimit::current(), 1e3 * median(t));
     }
 
     struct Case {
@@ -235,11 +239,10 @@ int main(int argc, char** argv) {
         openvdb::tools::NearestNeighbors nn;
         ElementShape shape;
     };
-    const Case cases[] = {{"6 (NN_FACE)", openvdb::tools::NN_FACE, ElementShape::Face6},
-                          {"18 (NN_FACE_EDGE)", openvdb::tools::NN_FACE_EDGE,
-                           ElementShape::FaceEdge18},
-                          {"26 (NN_FACE_EDGE_VERTEX)", openvdb::tools::NN_FACE_EDGE_VERTEX,
-                           ElementShape::Full26}};
+    const Case cases[] = {
+        {"6 (NN_FACE)", openvdb::tools::NN_FACE, ElementShape::Face6},
+        {"18 (NN_FACE_EDGE)", openvdb::tools::NN_FACE_EDGE, ElementShape::FaceEdge18},
+        {"26 (NN_FACE_EDGE_VERTEX)", openvdb::tools::NN_FACE_EDGE_VERTEX, ElementShape::Full26}};
     bool allEqual = true;
     for (int threads : {1, 2}) {
         ThreadLimit limit(threads);
@@ -271,11 +274,12 @@ int main(int argc, char** argv) {
                 const bool equal = fromGrid(*result, theirs) && theirs.sameBits(ours);
                 allEqual = allEqual && equal;
                 const double mo = median(tOurs), mv = median(tVdb);
-                std::printf("%-6s %-26s ours %8.2f ms (%6.0f MVx/s) | openvdb %8.2f ms | "
-                            "ratio %6.1fx | equal %s\n",
-                            dilate ? "dilate" : "erode", c.name, 1e3 * mo,
-                            double(voxelCount(mask.dims())) / mo / 1e6, 1e3 * mv, mv / mo,
-                            equal ? "yes" : "NO");
+                std::printf(
+                    "%-6s %-26s ours %8.2f ms (%6.0f MVx/s) | openvdb %8.2f ms | "
+                    "ratio %6.1fx | equal %s\n",
+                    dilate ? "dilate" : "erode", c.name, 1e3 * mo,
+                    double(voxelCount(mask.dims())) / mo / 1e6, 1e3 * mv, mv / mo,
+                    equal ? "yes" : "NO");
             }
         // Context beyond the peer: larger elements of ours alone.
         for (const StructuringElement& e :
@@ -286,8 +290,8 @@ int main(int argc, char** argv) {
                 const Mask d = dilateMask(mask, e);
                 t.push_back(seconds(a));
             }
-            std::printf("dilate %-26s ours %8.2f ms (no OpenVDB equivalent)\n",
-                        describe(e).c_str(), 1e3 * median(t));
+            std::printf("dilate %-26s ours %8.2f ms (no OpenVDB equivalent)\n", describe(e).c_str(),
+                        1e3 * median(t));
         }
     }
     std::printf("\ngoal: >= 50x OpenVDB; results %s\n", allEqual ? "all equal" : "DIFFER");

@@ -217,8 +217,10 @@ inline void driveRows(const RowJob& job, int64_t rb, int64_t re, Block&& block) 
         uint64_t* dst = job.mask->row(y, z);
         for (int64_t w = x0 >> 6; w <= (x1 - 1) >> 6; ++w) {
             // 4 KiB ahead (about 21 words): measured 25-35% faster on one thread than relying
-            // on the hardware prefetcher alone. Prefetching past the buffer is harmless.
-            __builtin_prefetch(reinterpret_cast<const char*>(src + w * 64) + 4096);
+            // on the hardware prefetcher alone. A prefetch past the buffer never faults; the
+            // address is formed as an integer so no out-of-range pointer exists.
+            __builtin_prefetch(
+                reinterpret_cast<const void*>(reinterpret_cast<uintptr_t>(src + w * 64) + 4096));
             const Word word = wordAt(src, w, std::max(x0, w * 64), std::min(x1, w * 64 + 64), buf);
             dst[w] = block(word.rgb) & word.valid;
         }
@@ -273,6 +275,7 @@ void rowsPortable(const RowJob& job, int64_t rb, int64_t re,
 // GCC 12 warns about the deliberately undefined lanes inside its own AVX-512 intrinsics.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 
 // Per-ellipsoid constants: box bytes, origin, the coefficients as exact doubles, and as floats
 // for a filter. The float form differs from the exact one by at most

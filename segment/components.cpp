@@ -23,9 +23,12 @@ struct NeighbourRow {
 
 std::vector<NeighbourRow> neighbourRows(Connectivity c) {
     switch (c) {
-        case Connectivity::Face6: return {{-1, 0, 0}, {0, -1, 0}};
-        case Connectivity::FaceEdge18: return {{-1, 0, 1}, {0, -1, 1}, {-1, -1, 0}, {1, -1, 0}};
-        case Connectivity::Full26: return {{-1, 0, 1}, {0, -1, 1}, {-1, -1, 1}, {1, -1, 1}};
+        case Connectivity::Face6:
+            return {{-1, 0, 0}, {0, -1, 0}};
+        case Connectivity::FaceEdge18:
+            return {{-1, 0, 1}, {0, -1, 1}, {-1, -1, 0}, {1, -1, 0}};
+        case Connectivity::Full26:
+            return {{-1, 0, 1}, {0, -1, 1}, {-1, -1, 1}, {1, -1, 1}};
     }
     throw UsageError("connectivity must be 6, 18 or 26");
 }
@@ -47,43 +50,50 @@ void extractRuns(const Mask& mask, RunLabelling& out, bool threaded) {
     const int64_t words = mask.wordsPerRow(), ny = mask.dim(1), rows = mask.rowCount();
     constexpr int64_t kRowGrain = 1024;
     out.rowStart.assign(size_t(rows + 1), 0);
-    parallelChunks(0, rows, kRowGrain, [&](int64_t r0, int64_t r1) {
-        for (int64_t r = r0; r < r1; ++r) {
-            const uint64_t* row = mask.row(r % ny, r / ny);
-            int64_t n = 0;
-            uint64_t carry = 0;
-            for (int64_t i = 0; i < words; ++i) {
-                n += std::popcount(edges(row[i], carry).starts);
-                carry = row[i] >> 63;
+    parallelChunks(
+        0, rows, kRowGrain,
+        [&](int64_t r0, int64_t r1) {
+            for (int64_t r = r0; r < r1; ++r) {
+                const uint64_t* row = mask.row(r % ny, r / ny);
+                int64_t n = 0;
+                uint64_t carry = 0;
+                for (int64_t i = 0; i < words; ++i) {
+                    n += std::popcount(edges(row[i], carry).starts);
+                    carry = row[i] >> 63;
+                }
+                out.rowStart[size_t(r + 1)] = n;
             }
-            out.rowStart[size_t(r + 1)] = n;
-        }
-    }, threaded);
+        },
+        threaded);
     for (int64_t r = 0; r < rows; ++r) out.rowStart[size_t(r + 1)] += out.rowStart[size_t(r)];
     const int64_t total = out.rowStart[size_t(rows)];
     if (total >= int64_t(std::numeric_limits<uint32_t>::max()))
         throw InputError("mask " + formatDims(mask.dims()) + " has " + std::to_string(total) +
                          " runs of set voxels; connected components handles fewer than 2^32 - 1");
     out.runs.resize(size_t(total));
-    parallelChunks(0, rows, kRowGrain, [&](int64_t r0, int64_t r1) {
-        for (int64_t r = r0; r < r1; ++r) {
-            const uint64_t* row = mask.row(r % ny, r / ny);
-            Run* runs = out.runs.data() + out.rowStart[size_t(r)];
-            int64_t ns = 0, ne = 0;
-            uint64_t carry = 0;
-            for (int64_t i = 0; i < words; ++i) {
-                Edges e = edges(row[i], carry);
-                carry = row[i] >> 63;
-                const uint32_t base = uint32_t(64 * i);
-                // Starts and ends alternate, so filling them separately pairs them up.
-                for (; e.starts; e.starts &= e.starts - 1)
-                    runs[ns++].x0 = base + uint32_t(std::countr_zero(e.starts));
-                for (; e.ends; e.ends &= e.ends - 1)
-                    runs[ne++].x1 = base + uint32_t(std::countr_zero(e.ends));
+    parallelChunks(
+        0, rows, kRowGrain,
+        [&](int64_t r0, int64_t r1) {
+            for (int64_t r = r0; r < r1; ++r) {
+                const uint64_t* row = mask.row(r % ny, r / ny);
+                Run* runs = out.runs.data() + out.rowStart[size_t(r)];
+                int64_t ns = 0, ne = 0;
+                uint64_t carry = 0;
+                for (int64_t i = 0; i < words; ++i) {
+                    Edges e = edges(row[i], carry);
+                    carry = row[i] >> 63;
+                    const uint32_t base = uint32_t(64 * i);
+                    // Starts and ends alternate, so filling them separately pairs them up.
+                    for (; e.starts; e.starts &= e.starts - 1)
+                        runs[ns++].x0 = base + uint32_t(std::countr_zero(e.starts));
+                    for (; e.ends; e.ends &= e.ends - 1)
+                        runs[ne++].x1 = base + uint32_t(std::countr_zero(e.ends));
+                }
+                if (ne < ns)
+                    runs[ne].x1 = uint32_t(64 * words);  // run reaches dims.x (x % 64 == 0)
             }
-            if (ne < ns) runs[ne].x1 = uint32_t(64 * words);  // run reaches dims.x (x % 64 == 0)
-        }
-    }, threaded);
+        },
+        threaded);
 }
 
 inline uint32_t findRoot(uint32_t* parent, uint32_t x) {
@@ -139,9 +149,12 @@ RunLabelling labelRuns(const Mask& mask, Connectivity connectivity, bool threade
     const int64_t n = int64_t(t.runs.size()), ny = mask.dim(1), nz = mask.dim(2);
     std::vector<uint32_t> parentStore(static_cast<size_t>(n));
     uint32_t* parent = parentStore.data();
-    parallelChunks(0, n, int64_t(1) << 20, [&](int64_t b, int64_t e) {
-        for (int64_t i = b; i < e; ++i) parent[i] = uint32_t(i);
-    }, threaded);
+    parallelChunks(
+        0, n, int64_t(1) << 20,
+        [&](int64_t b, int64_t e) {
+            for (int64_t i = b; i < e; ++i) parent[i] = uint32_t(i);
+        },
+        threaded);
 
     // Slabs of z: unions inside a slab touch only that slab's runs, so slabs run concurrently.
     constexpr int64_t kSlabDepth = 8;
@@ -154,10 +167,13 @@ RunLabelling labelRuns(const Mask& mask, Connectivity connectivity, bool threade
             joinRows(t, parent, cur, yy + ny * zz, nb.tolerance);
         }
     };
-    parallelChunks(0, nz, kSlabDepth, [&](int64_t z0, int64_t z1) {
-        for (int64_t z = z0; z < z1; ++z)
-            for (int64_t y = 0; y < ny; ++y) joinRow(y, z, false, z0);
-    }, threaded);
+    parallelChunks(
+        0, nz, kSlabDepth,
+        [&](int64_t z0, int64_t z1) {
+            for (int64_t z = z0; z < z1; ++z)
+                for (int64_t y = 0; y < ny; ++y) joinRow(y, z, false, z0);
+        },
+        threaded);
     for (int64_t z = kSlabDepth; z < nz; z += kSlabDepth)
         for (int64_t y = 0; y < ny; ++y) joinRow(y, z, true, 0);
 
@@ -199,9 +215,12 @@ std::string formatSeed(const VoxelIndex& s) {
 
 Connectivity connectivityFromInt(int neighbours) {
     switch (neighbours) {
-        case 6: return Connectivity::Face6;
-        case 18: return Connectivity::FaceEdge18;
-        case 26: return Connectivity::Full26;
+        case 6:
+            return Connectivity::Face6;
+        case 18:
+            return Connectivity::FaceEdge18;
+        case 26:
+            return Connectivity::Full26;
         default:
             throw InputError("connectivity " + std::to_string(neighbours) +
                              " is not supported; valid: 6, 18, 26");
@@ -229,15 +248,19 @@ ComponentLabels labelComponents(const Mask& mask, Connectivity connectivity, boo
     out.labels = Volume<uint32_t>(mask.dims(), 0, mask.geometry());
     out.count = t.count;
     const int64_t ny = mask.dim(1);
-    parallelChunks(0, mask.rowCount(), 1024, [&](int64_t r0, int64_t r1) {
-        for (int64_t r = r0; r < r1; ++r) {
-            uint32_t* dst = &out.labels(0, r % ny, r / ny);
-            for (int64_t i = t.rowStart[size_t(r)]; i < t.rowStart[size_t(r + 1)]; ++i) {
-                const Run run = t.runs[size_t(i)];
-                std::fill(dst + run.x0, dst + run.x1, run.label);
+    if (mask.empty()) return out;  // rows of zero width have no voxels to address
+    parallelChunks(
+        0, mask.rowCount(), 1024,
+        [&](int64_t r0, int64_t r1) {
+            for (int64_t r = r0; r < r1; ++r) {
+                uint32_t* dst = &out.labels(0, r % ny, r / ny);
+                for (int64_t i = t.rowStart[size_t(r)]; i < t.rowStart[size_t(r + 1)]; ++i) {
+                    const Run run = t.runs[size_t(i)];
+                    std::fill(dst + run.x0, dst + run.x1, run.label);
+                }
             }
-        }
-    }, threaded);
+        },
+        threaded);
     out.sizes = std::move(t.sizes);
     return out;
 }
@@ -262,6 +285,11 @@ VoxelIndex voxelFromWorldSeed(const Geometry& geometry, const glm::dvec3& world)
 }
 
 Mask selectComponents(const Mask& mask, const ComponentChoice& choice, bool threaded) {
+    return selectComponentsCounted(mask, choice, threaded).mask;
+}
+
+ComponentSelection selectComponentsCounted(const Mask& mask, const ComponentChoice& choice,
+                                           bool threaded) {
     using Mode = ComponentChoice::Mode;
     std::vector<VoxelIndex> seeds = choice.seeds;
     if (choice.mode == Mode::Seeds) {
@@ -303,17 +331,21 @@ Mask selectComponents(const Mask& mask, const ComponentChoice& choice, bool thre
             break;
     }
 
-    Mask out(mask.dims(), mask.geometry());
+    ComponentSelection result{Mask(mask.dims(), mask.geometry()), t.count};
+    Mask& out = result.mask;
     const int64_t ny = mask.dim(1);
-    parallelChunks(0, mask.rowCount(), 1024, [&](int64_t r0, int64_t r1) {
-        for (int64_t r = r0; r < r1; ++r) {
-            uint64_t* row = out.row(r % ny, r / ny);
-            for (int64_t i = t.rowStart[size_t(r)]; i < t.rowStart[size_t(r + 1)]; ++i)
-                if (keep[t.runs[size_t(i)].label])
-                    setBits(row, t.runs[size_t(i)].x0, t.runs[size_t(i)].x1);
-        }
-    }, threaded);
-    return out;
+    parallelChunks(
+        0, mask.rowCount(), 1024,
+        [&](int64_t r0, int64_t r1) {
+            for (int64_t r = r0; r < r1; ++r) {
+                uint64_t* row = out.row(r % ny, r / ny);
+                for (int64_t i = t.rowStart[size_t(r)]; i < t.rowStart[size_t(r + 1)]; ++i)
+                    if (keep[t.runs[size_t(i)].label])
+                        setBits(row, t.runs[size_t(i)].x0, t.runs[size_t(i)].x1);
+            }
+        },
+        threaded);
+    return result;
 }
 
 }  // namespace cryoatlas::segment

@@ -73,13 +73,11 @@ struct ComponentRuns {
 /// Run-length labelling of the connected components of `mask`. Threaded over slabs of z; the
 /// labelling is identical for any thread count. Throws InputError when dims.x >= 2^32 or the
 /// mask has 2^32 - 1 runs or more.
-ComponentRuns labelComponentRuns(const Mask& mask, Connectivity connectivity,
-                                 bool threaded = true);
+ComponentRuns labelComponentRuns(const Mask& mask, Connectivity connectivity, bool threaded = true);
 
 /// Labels the connected components of `mask` into a dense volume (with the mask's geometry):
 /// labelComponentRuns, then the runs written out. Threading and errors as labelComponentRuns.
-ComponentLabels labelComponents(const Mask& mask, Connectivity connectivity,
-                                bool threaded = true);
+ComponentLabels labelComponents(const Mask& mask, Connectivity connectivity, bool threaded = true);
 
 /// The sizes of the components (raster-order ids): sizes[i] is the size of component i + 1.
 /// Threading and errors as labelComponentRuns.
@@ -146,5 +144,16 @@ VoxelIndex voxelFromWorldSeed(const Geometry& geometry, const glm::dvec3& world)
 ///  - MinimumSize: every component with >= minimumSize voxels (InputError if minimumSize < 1).
 /// Threading as labelComponents; the result is identical for any thread count.
 Mask selectComponents(const Mask& mask, const ComponentChoice& choice, bool threaded = true);
+
+/// The selection and the number of components it chose from (of the whole mask).
+struct ComponentSelection {
+    Mask mask;
+    int64_t componentCount = 0;
+};
+
+/// selectComponents that also reports the component count, labelling the mask once (a recipe
+/// reports both). Errors and threading as selectComponents.
+ComponentSelection selectComponentsCounted(const Mask& mask, const ComponentChoice& choice,
+                                           bool threaded = true);
 
 }  // namespace cryoatlas::segment

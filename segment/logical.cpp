@@ -9,18 +9,24 @@ namespace {
 
 template <typename Op>
 void apply(uint64_t* a, const uint64_t* b, int64_t words, bool threaded, Op op) {
-    parallelChunks(0, words, int64_t(1) << 16, [&](int64_t w0, int64_t w1) {
-        for (int64_t i = w0; i < w1; ++i) a[i] = op(a[i], b[i]);
-    }, threaded);
+    parallelChunks(
+        0, words, int64_t(1) << 16,
+        [&](int64_t w0, int64_t w1) {
+            for (int64_t i = w0; i < w1; ++i) a[i] = op(a[i], b[i]);
+        },
+        threaded);
 }
 
 }  // namespace
 
 std::string logicalOpName(LogicalOp op) {
     switch (op) {
-        case LogicalOp::Union: return "union";
-        case LogicalOp::Intersect: return "intersect";
-        case LogicalOp::Subtract: return "subtract";
+        case LogicalOp::Union:
+            return "union";
+        case LogicalOp::Intersect:
+            return "intersect";
+        case LogicalOp::Subtract:
+            return "subtract";
     }
     return "unknown";
 }

@@ -84,8 +84,7 @@ void dilateRowX(uint64_t* t, int64_t words, int64_t h) {
 // last word to the next row's first; that is harmless when dims.x % 64 != 0 (the top bit of a
 // row's last word is zero padding, and the bit carried into it is masked off later), so callers
 // pass whole slices then and single rows otherwise.
-inline void orDilatedByOne(uint64_t* __restrict acc, const uint64_t* __restrict t,
-                           int64_t words) {
+inline void orDilatedByOne(uint64_t* __restrict acc, const uint64_t* __restrict t, int64_t words) {
     if (words == 1) {
         acc[0] |= t[0] | (t[0] << 1) | (t[0] >> 1);
         return;
@@ -120,37 +119,35 @@ inline void combinePass(uint64_t* __restrict dst, const uint64_t* const* s, int6
             if constexpr (K > 2) v |= s2[i];
             if constexpr (K > 3) v |= s3[i];
         }
-        if constexpr (Accumulate) dst[i] |= v;
-        else dst[i] = v;
+        if constexpr (Accumulate)
+            dst[i] |= v;
+        else
+            dst[i] = v;
     }
+}
+
+template <bool Invert, bool Accumulate>
+void combineUpToFour(uint64_t* dst, const uint64_t* const* s, int k, int64_t n) {
+    if (k == 1)
+        combinePass<Invert, Accumulate, 1>(dst, s, n);
+    else if (k == 2)
+        combinePass<Invert, Accumulate, 2>(dst, s, n);
+    else if (k == 3)
+        combinePass<Invert, Accumulate, 3>(dst, s, n);
+    else
+        combinePass<Invert, Accumulate, 4>(dst, s, n);
 }
 
 // dst (= or |=) the OR of `count` source blocks of n words (complements for Invert), four
 // sources per pass; with no sources, dst is zeroed (or left alone when accumulating).
 template <bool Invert>
-void combineBlocks(uint64_t* dst, const uint64_t* const* s, int count, int64_t n,
-                   bool accumulate) {
-    if (count == 0) {
-        if (!accumulate) std::fill(dst, dst + n, uint64_t(0));
-        return;
-    }
+void combineBlocks(uint64_t* dst, const uint64_t* const* s, int count, int64_t n, bool accumulate) {
+    if (count == 0 && !accumulate) std::fill(dst, dst + n, uint64_t(0));
     for (int j = 0; j < count; j += 4, accumulate = true) {
-        const int k = std::min(4, count - j);
-        if (accumulate) {
-            switch (k) {
-                case 1: combinePass<Invert, true, 1>(dst, s + j, n); break;
-                case 2: combinePass<Invert, true, 2>(dst, s + j, n); break;
-                case 3: combinePass<Invert, true, 3>(dst, s + j, n); break;
-                default: combinePass<Invert, true, 4>(dst, s + j, n); break;
-            }
-        } else {
-            switch (k) {
-                case 1: combinePass<Invert, false, 1>(dst, s + j, n); break;
-                case 2: combinePass<Invert, false, 2>(dst, s + j, n); break;
-                case 3: combinePass<Invert, false, 3>(dst, s + j, n); break;
-                default: combinePass<Invert, false, 4>(dst, s + j, n); break;
-            }
-        }
+        if (accumulate)
+            combineUpToFour<Invert, true>(dst, s + j, std::min(4, count - j), n);
+        else
+            combineUpToFour<Invert, false>(dst, s + j, std::min(4, count - j), n);
     }
 }
 
@@ -170,63 +167,67 @@ void morphSlices(const Mask& src, Mask& dst, const std::vector<RowGroup>& groups
     const int64_t sliceWords = words * ny;
     const uint64_t lastMask = src.lastWordMask();
     const bool fullLastWord = (src.dim(0) & 63) == 0;
-    parallelChunks(0, nz, 1, [&](int64_t z0, int64_t z1) {
-        std::vector<uint64_t> tmpStore(static_cast<size_t>(sliceWords));
-        std::vector<const uint64_t*> streams;
-        uint64_t* tmp = tmpStore.data();
-        for (int64_t z = z0; z < z1; ++z) {
-            uint64_t* acc = dst.row(0, z);
-            for (const RowGroup& g : groups) {
-                const bool intoAcc = g.halfWidth == 0;
-                if (!Invert && g.halfWidth == 1 && !fullLastWord && g.offsets.size() == 1 &&
-                    g.offsets[0][0] == 0) {
-                    // One whole source slice (the centre row of face6 and small balls): dilate
-                    // it along x straight from the source, without a copy.
-                    const int64_t zz = z + g.offsets[0][1];
-                    if (zz >= 0 && zz < nz) orDilatedByOne(acc, src.row(0, zz), sliceWords);
-                    continue;
-                }
-                uint64_t* target = intoAcc ? acc : tmp;
-                int64_t reach = 0;  // largest |dy| of the group
-                for (const auto& o : g.offsets) reach = std::max(reach, std::abs(o[0]));
-                // Rows [ya, yb) with every offset inside in y, then the rows around them.
-                const int64_t ya = std::min(reach, ny), yb = std::max(ya, ny - reach);
-                auto combineRows = [&](int64_t y0, int64_t y1, bool interior) {
-                    streams.clear();
-                    for (const auto& o : g.offsets) {
-                        const int64_t yy = y0 + o[0], zz = z + o[1];
-                        if (zz < 0 || zz >= nz) continue;
-                        if (!interior && (yy < 0 || yy >= ny)) continue;
-                        streams.push_back(src.row(yy, zz));
+    parallelChunks(
+        0, nz, 1,
+        [&](int64_t z0, int64_t z1) {
+            std::vector<uint64_t> tmpStore(static_cast<size_t>(sliceWords));
+            std::vector<const uint64_t*> streams;
+            uint64_t* tmp = tmpStore.data();
+            for (int64_t z = z0; z < z1; ++z) {
+                uint64_t* acc = dst.row(0, z);
+                for (const RowGroup& g : groups) {
+                    const bool intoAcc = g.halfWidth == 0;
+                    if (!Invert && g.halfWidth == 1 && !fullLastWord && g.offsets.size() == 1 &&
+                        g.offsets[0][0] == 0) {
+                        // One whole source slice (the centre row of face6 and small balls): dilate
+                        // it along x straight from the source, without a copy.
+                        const int64_t zz = z + g.offsets[0][1];
+                        if (zz >= 0 && zz < nz) orDilatedByOne(acc, src.row(0, zz), sliceWords);
+                        continue;
                     }
-                    combineBlocks<Invert>(target + y0 * words, streams.data(),
-                                          int(streams.size()), (y1 - y0) * words, intoAcc);
-                };
-                if (ya < yb) combineRows(ya, yb, true);
-                for (int64_t y = 0; y < ny; ++y) {
-                    if (y == ya && ya < yb) y = yb;
-                    if (y >= ny) break;
-                    combineRows(y, y + 1, false);
+                    uint64_t* target = intoAcc ? acc : tmp;
+                    int64_t reach = 0;  // largest |dy| of the group
+                    for (const auto& o : g.offsets) reach = std::max(reach, std::abs(o[0]));
+                    // Rows [ya, yb) with every offset inside in y, then the rows around them.
+                    const int64_t ya = std::min(reach, ny), yb = std::max(ya, ny - reach);
+                    auto combineRows = [&](int64_t y0, int64_t y1, bool interior) {
+                        streams.clear();
+                        for (const auto& o : g.offsets) {
+                            const int64_t yy = y0 + o[0], zz = z + o[1];
+                            if (zz < 0 || zz >= nz) continue;
+                            if (!interior && (yy < 0 || yy >= ny)) continue;
+                            streams.push_back(src.row(yy, zz));
+                        }
+                        combineBlocks<Invert>(target + y0 * words, streams.data(),
+                                              int(streams.size()), (y1 - y0) * words, intoAcc);
+                    };
+                    if (ya < yb) combineRows(ya, yb, true);
+                    for (int64_t y = 0; y < ny; ++y) {
+                        if (y == ya && ya < yb) y = yb;
+                        if (y >= ny) break;
+                        combineRows(y, y + 1, false);
+                    }
+                    if (intoAcc) continue;
+                    if constexpr (Invert)  // complemented padding must not spread into the row
+                        if (!fullLastWord)
+                            for (int64_t y = 0; y < ny; ++y) tmp[y * words + words - 1] &= lastMask;
+                    if (g.halfWidth == 1 && !fullLastWord) {
+                        orDilatedByOne(acc, tmp, sliceWords);
+                    } else if (g.halfWidth == 1) {
+                        for (int64_t y = 0; y < ny; ++y)
+                            orDilatedByOne(acc + y * words, tmp + y * words, words);
+                    } else {
+                        for (int64_t y = 0; y < ny; ++y)
+                            dilateRowX(tmp + y * words, words, g.halfWidth);
+                        orBlock(acc, tmp, sliceWords);
+                    }
                 }
-                if (intoAcc) continue;
-                if constexpr (Invert)  // complemented padding must not spread into the row
-                    if (!fullLastWord)
-                        for (int64_t y = 0; y < ny; ++y) tmp[y * words + words - 1] &= lastMask;
-                if (g.halfWidth == 1 && !fullLastWord) {
-                    orDilatedByOne(acc, tmp, sliceWords);
-                } else if (g.halfWidth == 1) {
-                    for (int64_t y = 0; y < ny; ++y)
-                        orDilatedByOne(acc + y * words, tmp + y * words, words);
-                } else {
-                    for (int64_t y = 0; y < ny; ++y) dilateRowX(tmp + y * words, words, g.halfWidth);
-                    orBlock(acc, tmp, sliceWords);
-                }
+                if constexpr (Invert)
+                    for (int64_t i = 0; i < sliceWords; ++i) acc[i] = ~acc[i];
+                for (int64_t y = 0; y < ny; ++y) acc[y * words + words - 1] &= lastMask;
             }
-            if constexpr (Invert)
-                for (int64_t i = 0; i < sliceWords; ++i) acc[i] = ~acc[i];
-            for (int64_t y = 0; y < ny; ++y) acc[y * words + words - 1] &= lastMask;
-        }
-    }, threaded);
+        },
+        threaded);
 }
 
 // From this radius on, a 6-, 18- or 26-element of integer radius r in voxels is applied as r
@@ -260,7 +261,8 @@ Mask morph(const Mask& mask, const StructuringElement& element, bool threaded) {
     if (runs.runs.size() > kMaxElementRuns)
         throw InputError("structuring element " + describe(element) + " has " +
                          std::to_string(runs.runs.size()) + " x-runs in this volume, more than " +
-                         "the " + std::to_string(kMaxElementRuns) + " supported; use a smaller "
+                         "the " + std::to_string(kMaxElementRuns) +
+                         " supported; use a smaller "
                          "radius (a ball of radius up to about 200 voxels)");
     if (mask.empty() || (runs.runs.size() == 1 && runs.runs[0].halfWidth == 0)) return mask;
     Mask out(mask.dims(), mask.geometry());
@@ -272,10 +274,14 @@ Mask morph(const Mask& mask, const StructuringElement& element, bool threaded) {
 
 std::string morphologyOpName(MorphologyOp op) {
     switch (op) {
-        case MorphologyOp::Erode: return "erode";
-        case MorphologyOp::Dilate: return "dilate";
-        case MorphologyOp::Open: return "open";
-        case MorphologyOp::Close: return "close";
+        case MorphologyOp::Erode:
+            return "erode";
+        case MorphologyOp::Dilate:
+            return "dilate";
+        case MorphologyOp::Open:
+            return "open";
+        case MorphologyOp::Close:
+            return "close";
     }
     return "unknown";
 }
@@ -307,10 +313,14 @@ Mask closeMask(const Mask& mask, const StructuringElement& element, bool threade
 Mask applyMorphology(const Mask& mask, MorphologyOp op, const StructuringElement& element,
                      bool threaded) {
     switch (op) {
-        case MorphologyOp::Erode: return erodeMask(mask, element, threaded);
-        case MorphologyOp::Dilate: return dilateMask(mask, element, threaded);
-        case MorphologyOp::Open: return openMask(mask, element, threaded);
-        case MorphologyOp::Close: return closeMask(mask, element, threaded);
+        case MorphologyOp::Erode:
+            return erodeMask(mask, element, threaded);
+        case MorphologyOp::Dilate:
+            return dilateMask(mask, element, threaded);
+        case MorphologyOp::Open:
+            return openMask(mask, element, threaded);
+        case MorphologyOp::Close:
+            return closeMask(mask, element, threaded);
     }
     throw UsageError("morphology operation " + std::to_string(int(op)) +
                      " is not one of erode, dilate, open, close");

@@ -6,12 +6,16 @@
 // along x by its interval [-h, h]. Dilation along x distributes over OR, so offsets that share a
 // half width are ORed first as whole 64-bit words and dilated along x once: shifts with carries
 // between neighbouring words, by doubling (O(log h) passes) for wide intervals and by a fused
-// three-shift expression for h = 1, the common case. A radius-1 element thus costs 5 to 9 word
-// ORs and one shift pass per output word, 64 voxels at a time, with no per-voxel branches. Large
-// radii cost O(number of (dy, dz) runs) = O(r^2) word operations per output word; decompositions
-// (separable boxes, van Herk/Gil-Werman) would be asymptotically better but radii in recipes are
-// small. Every output row is computed independently from the unchanged source, so the result does
-// not depend on threads; rows are processed in fixed chunks through parallelChunks.
+// three-shift expression for h = 1, the common case. Rows of a slice are contiguous, so for one
+// offset the source rows of a whole output slice are one block: each offset group is a few long,
+// vectorised passes that read up to four source blocks at once, not a loop per row. A radius-1
+// element thus costs 5 to 9 word reads and one shift pass per output word, 64 voxels at a time,
+// with no per-voxel branches. The 6-, 18- and 26-elements of integer radius r >= 4 (in voxels)
+// run as r passes of the unit element (the same set by definition, also at the border); balls
+// and millimetre radii cost O(r^2) (dy, dz) runs per output word, and elements of more than 2^17
+// runs are refused (a van Herk/Gil-Werman or distance-transform path would lift that; recipe
+// radii are small). Every output slice is computed from the unchanged source, so the result does
+// not depend on threads; slices are processed through parallelChunks.
 //
 // Erosion is the dual: erode(A) = complement(dilate(complement(A))), the elements all being
 // symmetric. The complement is taken inside the volume only, and that fixes the border
@@ -38,8 +42,9 @@ std::string morphologyOpName(MorphologyOp op);
 MorphologyOp morphologyOpFromName(const std::string& name);
 
 /// Dilation of `mask` by `element` (radius in voxels, or in mm using mask.geometry().spacing).
-/// Outside the volume counts as background. Threaded over rows; the result does not depend on
-/// threading. Throws InputError on a negative or non-finite radius or a bad spacing (mm only).
+/// Outside the volume counts as background. Threaded over slices; the result does not depend on
+/// threading. Throws InputError on a negative or non-finite radius, a bad spacing (mm only), or
+/// an element of more than 2^17 x-runs within the volume (a ball of radius ~200 voxels).
 Mask dilateMask(const Mask& mask, const StructuringElement& element, bool threaded = true);
 
 /// Erosion of `mask` by `element`; offsets that leave the volume are ignored, so the volume

@@ -89,8 +89,9 @@ RecipeResult runRecipe(const Recipe& recipe, RecipeResolver& resolver, bool thre
         record(morphologyOpName(m.op) + " " + describe(m.element));
     }
     if (recipe.components) {
-        out.componentCount = int64_t(componentSizes(out.mask, recipe.components->connectivity, threaded).size());
-        out.mask = selectComponents(out.mask, *recipe.components, threaded);
+        ComponentSelection sel = selectComponentsCounted(out.mask, *recipe.components, threaded);
+        out.mask = std::move(sel.mask);
+        out.componentCount = sel.componentCount;
         record("components");
     }
     for (const LogicalStep& l : recipe.logical) {

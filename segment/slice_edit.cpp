@@ -46,8 +46,8 @@ void applyValidated(Mask& mask, const SliceEdit& edit) {
         for (int64_t w = s.x0 >> 6; w <= (s.x1 - 1) >> 6; ++w) {
             const int64_t lo = std::max(s.x0 - 64 * w, int64_t(0));
             const int64_t hi = std::min(s.x1 - 64 * w, int64_t(64));  // exclusive, in (lo, 64]
-            const uint64_t bits = (hi == 64 ? ~uint64_t(0) : (uint64_t(1) << hi) - 1) &
-                                  ~((uint64_t(1) << lo) - 1);
+            const uint64_t bits =
+                (hi == 64 ? ~uint64_t(0) : (uint64_t(1) << hi) - 1) & ~((uint64_t(1) << lo) - 1);
             row[w] = edit.mode == EditMode::Add ? (row[w] | bits) : (row[w] & ~bits);
         }
     }

@@ -28,9 +28,10 @@ Resolved resolveParameters(const StructuringElement& e, const glm::dvec3& spacin
     if (e.unit == RadiusUnit::Millimetres) {
         for (int a = 0; a < 3; ++a) {
             if (!std::isfinite(spacing[a]) || spacing[a] <= 0)
-                throw InputError("structuring element with a radius in mm needs a finite, positive "
-                                 "voxel spacing, got spacing[" + std::to_string(a) + "] = " +
-                                 std::to_string(spacing[a]));
+                throw InputError(
+                    "structuring element with a radius in mm needs a finite, positive "
+                    "voxel spacing, got spacing[" +
+                    std::to_string(a) + "] = " + std::to_string(spacing[a]));
             p.s[a] = spacing[a];
         }
     }
@@ -43,11 +44,14 @@ bool inside(const Resolved& p, int64_t dx, int64_t dy, int64_t dz) {
     const double y = std::abs(double(dy)) * p.s[1];
     const double z = std::abs(double(dz)) * p.s[2];
     switch (p.shape) {
-        case ElementShape::Face6: return x + y + z <= p.r;
+        case ElementShape::Face6:
+            return x + y + z <= p.r;
         case ElementShape::FaceEdge18:
             return x <= p.r && y <= p.r && z <= p.r && x + y + z <= 2 * p.r;
-        case ElementShape::Full26: return x <= p.r && y <= p.r && z <= p.r;
-        case ElementShape::Ball: return x * x + y * y + z * z <= p.r * p.r;
+        case ElementShape::Full26:
+            return x <= p.r && y <= p.r && z <= p.r;
+        case ElementShape::Ball:
+            return x * x + y * y + z * z <= p.r * p.r;
     }
     return false;
 }
@@ -62,17 +66,21 @@ int64_t ElementRuns::voxelCount() const {
 
 std::string elementShapeName(ElementShape shape) {
     switch (shape) {
-        case ElementShape::Face6: return "face6";
-        case ElementShape::FaceEdge18: return "faceedge18";
-        case ElementShape::Full26: return "full26";
-        case ElementShape::Ball: return "ball";
+        case ElementShape::Face6:
+            return "face6";
+        case ElementShape::FaceEdge18:
+            return "faceedge18";
+        case ElementShape::Full26:
+            return "full26";
+        case ElementShape::Ball:
+            return "ball";
     }
     return "unknown";
 }
 
 ElementShape elementShapeFromName(const std::string& name) {
-    for (ElementShape s : {ElementShape::Face6, ElementShape::FaceEdge18, ElementShape::Full26,
-                           ElementShape::Ball})
+    for (ElementShape s :
+         {ElementShape::Face6, ElementShape::FaceEdge18, ElementShape::Full26, ElementShape::Ball})
         if (name == elementShapeName(s)) return s;
     throw InputError("structuring element '" + name +
                      "' is unknown; valid: face6, faceedge18, full26, ball");
@@ -96,7 +104,8 @@ ElementRuns resolveElement(const StructuringElement& element, const glm::dvec3& 
     ElementRuns out;
     for (int a = 0; a < 3; ++a) {
         double e = std::floor(p.r / p.s[a]);
-        if (clip && clip[a] >= 0) e = std::min(e, double(clip[a]));
+        if (clip && clip[a] >= 0)
+            e = std::min(e, double(clip[a]));
         else if (e > kMaxUnclippedExtent)
             throw InputError("structuring element " + describe(element) + " spans more than " +
                              std::to_string(int64_t(kMaxUnclippedExtent)) +
@@ -120,11 +129,15 @@ ElementRuns resolveElement(const StructuringElement& element, const glm::dvec3& 
             const double y = std::abs(double(dy)) * p.s[1], z = std::abs(double(dz)) * p.s[2];
             double est = 0;
             switch (p.shape) {
-                case ElementShape::Face6: est = (p.r - y - z) / p.s[0]; break;
+                case ElementShape::Face6:
+                    est = (p.r - y - z) / p.s[0];
+                    break;
                 case ElementShape::FaceEdge18:
                     est = std::min(p.r, 2 * p.r - y - z) / p.s[0];
                     break;
-                case ElementShape::Full26: est = p.r / p.s[0]; break;
+                case ElementShape::Full26:
+                    est = p.r / p.s[0];
+                    break;
                 case ElementShape::Ball:
                     est = std::sqrt(std::max(0.0, p.r * p.r - y * y - z * z)) / p.s[0];
                     break;

@@ -33,7 +33,9 @@ struct StructuringElement {
     double radius = 1.0;  ///< >= 0, finite; in voxels or mm according to `unit`
     RadiusUnit unit = RadiusUnit::Voxels;
 
-    static StructuringElement face6(double r) { return {ElementShape::Face6, r, RadiusUnit::Voxels}; }
+    static StructuringElement face6(double r) {
+        return {ElementShape::Face6, r, RadiusUnit::Voxels};
+    }
     static StructuringElement faceEdge18(double r) {
         return {ElementShape::FaceEdge18, r, RadiusUnit::Voxels};
     }

@@ -87,18 +87,18 @@ TEST(Components, DiagonalNeighboursDependOnConnectivity) {
         int64_t c6, c18, c26;
     };
     const Case cases[] = {
-        {{{0, 0, 0}, {1, 0, 0}}, 1, 1, 1},           // face along x (same run)
-        {{{0, 0, 0}, {2, 0, 0}}, 2, 2, 2},           // a gap along x
-        {{{0, 0, 0}, {0, 1, 0}}, 1, 1, 1},           // face along y
-        {{{0, 0, 0}, {0, 0, 1}}, 1, 1, 1},           // face along z
-        {{{0, 0, 0}, {1, 1, 0}}, 2, 1, 1},           // edge in the xy plane
-        {{{1, 0, 0}, {0, 1, 0}}, 2, 1, 1},           // edge, the other diagonal
-        {{{0, 0, 0}, {1, 0, 1}}, 2, 1, 1},           // edge in the xz plane
-        {{{0, 0, 0}, {0, 1, 1}}, 2, 1, 1},           // edge in the yz plane: row (y-1, z-1)
-        {{{0, 1, 0}, {0, 0, 1}}, 2, 1, 1},           // edge in the yz plane: row (y+1, z-1)
-        {{{0, 0, 0}, {1, 1, 1}}, 2, 2, 1},           // corner
-        {{{1, 1, 0}, {0, 0, 1}}, 2, 2, 1},           // corner, row (y-1, z-1), x - 1
-        {{{0, 1, 0}, {1, 0, 1}}, 2, 2, 1},           // corner, row (y+1, z-1), x + 1
+        {{{0, 0, 0}, {1, 0, 0}}, 1, 1, 1},             // face along x (same run)
+        {{{0, 0, 0}, {2, 0, 0}}, 2, 2, 2},             // a gap along x
+        {{{0, 0, 0}, {0, 1, 0}}, 1, 1, 1},             // face along y
+        {{{0, 0, 0}, {0, 0, 1}}, 1, 1, 1},             // face along z
+        {{{0, 0, 0}, {1, 1, 0}}, 2, 1, 1},             // edge in the xy plane
+        {{{1, 0, 0}, {0, 1, 0}}, 2, 1, 1},             // edge, the other diagonal
+        {{{0, 0, 0}, {1, 0, 1}}, 2, 1, 1},             // edge in the xz plane
+        {{{0, 0, 0}, {0, 1, 1}}, 2, 1, 1},             // edge in the yz plane: row (y-1, z-1)
+        {{{0, 1, 0}, {0, 0, 1}}, 2, 1, 1},             // edge in the yz plane: row (y+1, z-1)
+        {{{0, 0, 0}, {1, 1, 1}}, 2, 2, 1},             // corner
+        {{{1, 1, 0}, {0, 0, 1}}, 2, 2, 1},             // corner, row (y-1, z-1), x - 1
+        {{{0, 1, 0}, {1, 0, 1}}, 2, 2, 1},             // corner, row (y+1, z-1), x + 1
         {{{3, 3, 3}, {2, 2, 2}, {1, 1, 1}}, 3, 3, 1},  // a diagonal chain
         {{{0, 0, 0}, {1, 1, 0}, {2, 2, 0}, {3, 3, 0}}, 4, 1, 1},
     };
@@ -149,8 +149,7 @@ TEST(Components, SizesAndLabelsOfKnownShapes) {
     box({0, 0, 0}, {5, 5, 5});      // 125
     box({5, 5, 0}, {8, 8, 2});      // 18, edge contact with the first along z
     box({20, 0, 0}, {40, 20, 10});  // 4000, touching the x border
-    EXPECT_EQ(labelComponents(m, Connectivity::Face6).sizes,
-              (std::vector<int64_t>{125, 4000, 18}));
+    EXPECT_EQ(labelComponents(m, Connectivity::Face6).sizes, (std::vector<int64_t>{125, 4000, 18}));
     EXPECT_EQ(labelComponents(m, Connectivity::FaceEdge18).sizes,
               (std::vector<int64_t>{143, 4000}));
     EXPECT_EQ(componentSizes(m, Connectivity::Full26), (std::vector<int64_t>{143, 4000}));
@@ -199,8 +198,8 @@ TEST(Components, MatchesFloodFillOnRandomMasks) {
                 std::vector<int64_t> expectedSizes;
                 const Volume<uint32_t> expected = naiveLabels(m, c, expectedSizes);
                 const ComponentLabels l = labelComponents(m, c);
-                EXPECT_EQ(l.labels, expected) << formatDims(dims) << " " << density << " "
-                                              << int(c);
+                EXPECT_EQ(l.labels, expected)
+                    << formatDims(dims) << " " << density << " " << int(c);
                 EXPECT_EQ(l.sizes, expectedSizes);
                 EXPECT_EQ(l.count, int64_t(expectedSizes.size()));
             }
@@ -245,7 +244,8 @@ TEST(Components, RunLabellingMatchesDenseLabels) {
                 for (int64_t x = 0; x < m.dim(0); ++x)
                     ASSERT_EQ(runs.labelAt(x, y, z), dense.labels(x, y, z));
                 const int64_t r = y + m.dim(1) * z;
-                for (int64_t i = runs.rowStart[size_t(r)] + 1; i < runs.rowStart[size_t(r + 1)]; ++i)
+                for (int64_t i = runs.rowStart[size_t(r)] + 1; i < runs.rowStart[size_t(r + 1)];
+                     ++i)
                     EXPECT_LT(runs.runs[size_t(i - 1)].x1, runs.runs[size_t(i)].x0);
             }
         EXPECT_EQ(runs.labelAt(-1, 0, 0), 0u);
@@ -275,9 +275,9 @@ TEST(SelectComponents, BySeeds) {
     EXPECT_FALSE(two.get(0, 2, 2));
     EXPECT_TRUE(two.get(10, 5, 5));
     // The same seed twice, and two seeds in one component.
-    EXPECT_EQ(selectComponents(m, ComponentChoice::bySeeds({{0, 2, 2}, {4, 2, 2}, {0, 2, 2}}))
-                  .count(),
-              5);
+    EXPECT_EQ(
+        selectComponents(m, ComponentChoice::bySeeds({{0, 2, 2}, {4, 2, 2}, {0, 2, 2}})).count(),
+        5);
 }
 
 TEST(SelectComponents, ByWorldSeeds) {
@@ -318,6 +318,15 @@ TEST(SelectComponents, BadSeedsThrowNamingTheSeed) {
     }
     EXPECT_THROW(selectComponents(m, ComponentChoice::bySeeds({{-1, 0, 0}})), InputError);
     EXPECT_THROW(selectComponents(m, ComponentChoice::bySeeds({})), InputError);
+}
+
+TEST(SelectComponents, CountedReportsTheComponentCount) {
+    const Mask m = randomMask({33, 21, 17}, 0.2, 12);
+    const ComponentSelection sel =
+        selectComponentsCounted(m, ComponentChoice::atLeast(2, Connectivity::Face6));
+    EXPECT_EQ(sel.componentCount, int64_t(componentSizes(m, Connectivity::Face6).size()));
+    EXPECT_TRUE(
+        sel.mask.sameBits(selectComponents(m, ComponentChoice::atLeast(2, Connectivity::Face6))));
 }
 
 TEST(SelectComponents, LargestBreaksTiesByLowestId) {

@@ -116,8 +116,8 @@ Mask singleVoxel(const Dims& dims, const Dims& p, const Geometry& g = {}) {
     return m;
 }
 
-const ElementShape kShapes[] = {ElementShape::Face6, ElementShape::FaceEdge18,
-                                ElementShape::Full26, ElementShape::Ball};
+const ElementShape kShapes[] = {ElementShape::Face6, ElementShape::FaceEdge18, ElementShape::Full26,
+                                ElementShape::Ball};
 
 }  // namespace
 
@@ -159,8 +159,8 @@ TEST(StructuringElement, IntegerRadiusIsIteratedUnitElement) {
             Mask iterated = singleVoxel(dims, {7, 7, 7});
             for (int i = 0; i < r; ++i)
                 iterated = dilateMask(iterated, {shape, 1.0, RadiusUnit::Voxels});
-            const Mask once = dilateMask(singleVoxel(dims, {7, 7, 7}), {shape, double(r),
-                                                                        RadiusUnit::Voxels});
+            const Mask once =
+                dilateMask(singleVoxel(dims, {7, 7, 7}), {shape, double(r), RadiusUnit::Voxels});
             EXPECT_TRUE(once.sameBits(iterated)) << elementShapeName(shape) << " r=" << r;
         }
 }
@@ -216,10 +216,11 @@ TEST(Morphology, DilatingOneVoxelByABallGivesTheBallsVoxelCount) {
             for (int64_t dy = -c; dy <= c; ++dy)
                 for (int64_t dx = -c; dx <= c; ++dx)
                     expected += double(dx * dx + dy * dy + dz * dz) <= r * r;
-        const Mask ball = dilateMask(singleVoxel({n, n, n}, {c, c, c}), StructuringElement::ball(r));
+        const Mask ball =
+            dilateMask(singleVoxel({n, n, n}, {c, c, c}), StructuringElement::ball(r));
         EXPECT_EQ(ball.count(), expected) << "r=" << r;
-        EXPECT_TRUE(ball.sameBits(naiveMorph(singleVoxel({n, n, n}, {c, c, c}),
-                                             StructuringElement::ball(r), true)));
+        EXPECT_TRUE(ball.sameBits(
+            naiveMorph(singleVoxel({n, n, n}, {c, c, c}), StructuringElement::ball(r), true)));
     }
 }
 
@@ -285,15 +286,16 @@ TEST(Morphology, ClosingFillsAOneVoxelHole) {
 TEST(Morphology, RadiusZeroIsTheIdentity) {
     const Mask m = randomMask({37, 11, 9}, 0.4, 3);
     for (ElementShape shape : kShapes)
-        for (MorphologyOp op : {MorphologyOp::Erode, MorphologyOp::Dilate, MorphologyOp::Open,
-                                MorphologyOp::Close})
+        for (MorphologyOp op :
+             {MorphologyOp::Erode, MorphologyOp::Dilate, MorphologyOp::Open, MorphologyOp::Close})
             EXPECT_TRUE(applyMorphology(m, op, {shape, 0.0, RadiusUnit::Voxels}).sameBits(m));
     // Below one voxel in mm is also the identity.
     Geometry g;
     g.spacing = {0.5, 0.5, 0.5};
     Mask mg = m;
     mg.geometry() = g;
-    EXPECT_TRUE(dilateMask(mg, StructuringElement::ball(0.49, RadiusUnit::Millimetres)).sameBits(m));
+    EXPECT_TRUE(
+        dilateMask(mg, StructuringElement::ball(0.49, RadiusUnit::Millimetres)).sameBits(m));
 }
 
 TEST(Morphology, EmptyMasks) {
@@ -316,8 +318,8 @@ TEST(Morphology, OneVoxelObjects) {
         const StructuringElement e{shape, 1.0, RadiusUnit::Voxels};
         EXPECT_EQ(erodeMask(singleVoxel(dims, {4, 4, 4}), e).count(), 0);
         EXPECT_EQ(openMask(singleVoxel(dims, {4, 4, 4}), e).count(), 0);
-        EXPECT_TRUE(closeMask(singleVoxel(dims, {4, 4, 4}), e)
-                        .sameBits(singleVoxel(dims, {4, 4, 4})));
+        EXPECT_TRUE(
+            closeMask(singleVoxel(dims, {4, 4, 4}), e).sameBits(singleVoxel(dims, {4, 4, 4})));
         EXPECT_EQ(dilateMask(singleVoxel(dims, {4, 4, 4}), e).count(),
                   resolveElement(e, {1, 1, 1}).voxelCount());
         // In a corner, the element is clipped by the volume.
@@ -443,8 +445,8 @@ TEST(Morphology, MatchesNaiveReferenceOnRandomMasks) {
 
 TEST(Morphology, IndependentOfThreads) {
     const Mask m = blobMask({150, 97, 83}, 30, 12, 5);
-    for (MorphologyOp op : {MorphologyOp::Erode, MorphologyOp::Dilate, MorphologyOp::Open,
-                            MorphologyOp::Close}) {
+    for (MorphologyOp op :
+         {MorphologyOp::Erode, MorphologyOp::Dilate, MorphologyOp::Open, MorphologyOp::Close}) {
         const StructuringElement e = StructuringElement::ball(2);
         const Mask serial = applyMorphology(m, op, e, false);
         Mask one, two;

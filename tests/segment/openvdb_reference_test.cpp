@@ -167,37 +167,37 @@ TEST_F(OpenVdbReference, FaceComponentsMatchSegmentActiveVoxelsAsPartitions) {
     uint64_t seed = 1000;
     // segmentActiveVoxels makes one grid per component, so it slows down with many of them:
     // sparse noise (many small components) on a small volume, denser noise on a larger one.
-    for (const auto& [dims, density] : {std::pair{Dims{37, 29, 23}, 0.05},
-                                        std::pair{Dims{37, 29, 23}, 0.25},
-                                        std::pair{Dims{130, 21, 19}, 0.4}}) {
-            const Mask m = randomInterior(dims, 0, density, seed++);
-            std::vector<openvdb::MaskGrid::Ptr> segments;
-            openvdb::tools::segmentActiveVoxels(*toGrid(m), segments);
-            const ComponentLabels ours = labelComponents(m, Connectivity::Face6);
-            ASSERT_EQ(int64_t(segments.size()), ours.count) << formatDims(dims) << " " << density;
-            // Each segment maps onto one of our labels, of the same size, and no label twice.
-            std::vector<uint8_t> used(size_t(ours.count) + 1, 0);
-            for (const auto& segment : segments) {
-                uint32_t label = 0;
-                int64_t n = 0;
-                bool consistent = true;
-                for (auto it = segment->cbeginValueOn(); it; ++it) {
-                    openvdb::CoordBBox box;
-                    it.getBoundingBox(box);
-                    for (auto c = box.begin(); c; ++c) {
-                        const openvdb::Coord p = *c;
-                        const uint32_t l = ours.labels.contains(p.x(), p.y(), p.z())
-                                               ? ours.labels(p.x(), p.y(), p.z())
-                                               : 0;
-                        if (n == 0) label = l;
-                        consistent = consistent && l == label && l != 0;
-                        ++n;
-                    }
+    for (const auto& [dims, density] :
+         {std::pair{Dims{37, 29, 23}, 0.05}, std::pair{Dims{37, 29, 23}, 0.25},
+          std::pair{Dims{130, 21, 19}, 0.4}}) {
+        const Mask m = randomInterior(dims, 0, density, seed++);
+        std::vector<openvdb::MaskGrid::Ptr> segments;
+        openvdb::tools::segmentActiveVoxels(*toGrid(m), segments);
+        const ComponentLabels ours = labelComponents(m, Connectivity::Face6);
+        ASSERT_EQ(int64_t(segments.size()), ours.count) << formatDims(dims) << " " << density;
+        // Each segment maps onto one of our labels, of the same size, and no label twice.
+        std::vector<uint8_t> used(size_t(ours.count) + 1, 0);
+        for (const auto& segment : segments) {
+            uint32_t label = 0;
+            int64_t n = 0;
+            bool consistent = true;
+            for (auto it = segment->cbeginValueOn(); it; ++it) {
+                openvdb::CoordBBox box;
+                it.getBoundingBox(box);
+                for (auto c = box.begin(); c; ++c) {
+                    const openvdb::Coord p = *c;
+                    const uint32_t l = ours.labels.contains(p.x(), p.y(), p.z())
+                                           ? ours.labels(p.x(), p.y(), p.z())
+                                           : 0;
+                    if (n == 0) label = l;
+                    consistent = consistent && l == label && l != 0;
+                    ++n;
                 }
-                ASSERT_TRUE(consistent);
-                ASSERT_FALSE(used[label]);
-                used[label] = 1;
-                EXPECT_EQ(ours.sizes[label - 1], n);
             }
+            ASSERT_TRUE(consistent);
+            ASSERT_FALSE(used[label]);
+            used[label] = 1;
+            EXPECT_EQ(ours.sizes[label - 1], n);
         }
+    }
 }

@@ -120,7 +120,7 @@ TEST(PolygonSpans, ConcaveAndSelfIntersecting) {
     expectMatchesRule(star, 40, 40);
     const auto r = raster(polygonSpans(star, 40, 40), 40, 40);
     EXPECT_FALSE(r[20][20]);  // the inner pentagon is wound twice
-    EXPECT_TRUE(r[21][32]);  // inside the tip at angle 0.1, 12 voxels out
+    EXPECT_TRUE(r[21][32]);   // inside the tip at angle 0.1, 12 voxels out
 }
 
 TEST(PolygonSpans, RandomPolygonsFollowTheRule) {
