@@ -74,9 +74,9 @@ std::vector<fs::path> recipes() {
 /// (Colour alone confuses skin, stomach wall and bone with fat; partial-volume boundary voxels
 /// cost the small objects a few percent.)
 const std::map<std::string, double> kBelowGoal = {
-    {"aorta", 0.90},   {"fat", 0.93},          {"heart_ventricle", 0.93},
-    {"kidney_left", 0.92}, {"kidney_left_medulla", 0.89}, {"stomach", 0.48},
-    {"vertebra", 0.73},    {"vertebra_marrow", 0.64},
+    {"aorta", 0.915},       {"fat", 0.935},    {"kidney_left", 0.925},
+    {"kidney_left_medulla", 0.90}, {"stomach", 0.485}, {"vertebra", 0.74},
+    {"vertebra_marrow", 0.65},
 };
 
 TEST(PhantomRecipes, RecoverEveryObjectWithDiceAtLeast095) {
