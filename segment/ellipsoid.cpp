@@ -375,7 +375,7 @@ EllipsoidFit fitEllipsoid(const std::vector<Rgb8>& samples, double f) {
 nlohmann::json toJson(const EllipsoidFit& fit) {
     return {{"ellipsoid", toJson(fit.ellipsoid)},
             {"median", {fit.median[0], fit.median[1], fit.median[2]}},
-            {"median_distance", fit.medianDistance},
+            {"medianDistance", fit.medianDistance},
             {"f", fit.f},
             {"limit", fit.limit},
             {"kept", fit.keptCount},

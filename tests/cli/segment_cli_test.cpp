@@ -1,0 +1,123 @@
+// sample -> fit -> segment as a curator runs them, and the recipe errors they must meet.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "support/test_support.h"
+
+namespace cryoatlas {
+namespace {
+
+namespace fs = std::filesystem;
+using test::runCli;
+
+class SegmentCli : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        dir = new test::TempDir;
+        const auto r = runCli("demo '" + (dir->path() / "d").string() + "' --size 64,64,48 --quiet",
+                              dir->path());
+        ASSERT_EQ(r.status, 0) << r.err;
+        const auto info = nlohmann::json::parse(
+            runCli("info " + atlas() + " --json", dir->path()).out);
+        rgbHash = info["sources"][0]["contentHash"];
+    }
+    static void TearDownTestSuite() { delete dir; }
+    static std::string atlas() { return "'" + (dir->path() / "d" / "atlas").string() + "'"; }
+    static std::string file(const std::string& name) { return "'" + (dir->path() / name).string() + "'"; }
+
+    /// A recipe around the fitted class, with `patch` merged in.
+    static std::string writeRecipe(const std::string& name, const nlohmann::json& patch) {
+        nlohmann::json cls = nlohmann::json::parse(test::readFile(dir->path() / "class.json"));
+        nlohmann::json r = {{"format", "cryoatlas-recipe-1"},
+                            {"object", "fat"},
+                            {"source", {{"name", "rgb"}, {"hash", rgbHash}}},
+                            {"classifier", {{"kind", "ellipsoids"}, {"classes", {cls}}}},
+                            {"morphology", {{{"op", "open"}, {"radius", 1}}}},
+                            {"components", {{"connectivity", 6}, {"select", "largest"}}}};
+        r.merge_patch(patch);
+        test::writeFile(dir->path() / name, r.dump(2));
+        return file(name);
+    }
+
+    static test::TempDir* dir;
+    static std::string rgbHash;
+};
+
+test::TempDir* SegmentCli::dir = nullptr;
+std::string SegmentCli::rgbHash;
+
+void expectOneErrorLine(const test::RunResult& r, const std::string& mentions) {
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.rfind("cryoatlas: error: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(mentions), std::string::npos) << r.err;
+}
+
+TEST_F(SegmentCli, SampleFitSegmentIsDeterministic) {
+    // Two outlines in the phantom's fat (the body's left side at mid height).
+    auto r = runCli("sample " + atlas() + " --source rgb --z 24 --polygon \"14,28 20,28 20,34 14,34\" "
+                    "--add-to " + file("s.json"), dir->path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    r = runCli("sample " + atlas() + " --source rgb --z 20 --polygon \"14,28 20,28 20,34 14,34\" "
+               "--add-to " + file("s.json") + " --json", dir->path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["outlines"], 2);
+    r = runCli("fit " + file("s.json") + " --f 3 --out " + file("class.json") + " --plot " +
+               file("plot.png") + " --json", dir->path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto fit = nlohmann::json::parse(r.out);
+    EXPECT_GT(fit["kept"].get<int>(), 50);
+    EXPECT_TRUE(fs::exists(dir->path() / "plot.png"));
+
+    const std::string recipe = writeRecipe("fat.recipe.json", nlohmann::json::object());
+    r = runCli("segment " + atlas() + " --recipe " + recipe + " --json --threads 1", dir->path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto one = nlohmann::json::parse(r.out);
+    EXPECT_GT(one["statistics"]["voxels"].get<int64_t>(), 1000);
+    EXPECT_EQ(one["hash"].get<std::string>().size(), 64u);
+    r = runCli("segment " + atlas() + " --recipe " + recipe + " --json --threads 2 --preview-z 24 "
+               "--out " + file("preview.png"), dir->path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["hash"], one["hash"]);
+    EXPECT_TRUE(fs::exists(dir->path() / "preview.png"));
+}
+
+TEST_F(SegmentCli, BadRecipesGiveOneClearError) {
+    if (!fs::exists(dir->path() / "class.json")) GTEST_SKIP() << "needs the fit of the first test";
+    auto r = runCli("segment " + atlas() + " --recipe " +
+                        writeRecipe("a.json", {{"colour", "red"}}), dir->path());
+    EXPECT_EQ(r.status, 1);
+    expectOneErrorLine(r, "a.json");
+    r = runCli("segment " + atlas() + " --recipe " +
+                   writeRecipe("b.json", {{"morphology", {{{"op", "open"}, {"radius", -1}}}}}),
+               dir->path());
+    EXPECT_EQ(r.status, 1);
+    expectOneErrorLine(r, "radius");
+    r = runCli("segment " + atlas() + " --recipe " +
+                   writeRecipe("c.json", {{"source", {{"hash", std::string(64, 'a')}}}}), dir->path());
+    EXPECT_EQ(r.status, 1);
+    expectOneErrorLine(r, "content hash");
+    r = runCli("segment " + atlas() + " --recipe " +
+                   writeRecipe("d.json", {{"classifier", {{"kind", "threshold"}, {"lo", 1}, {"hi", 2}, {"classes", nullptr}}}}),
+               dir->path());
+    EXPECT_EQ(r.status, 1);
+    expectOneErrorLine(r, "colour");
+    nlohmann::json cls = nlohmann::json::parse(test::readFile(dir->path() / "class.json"));
+    cls["ellipsoid"]["scale"] = cls["ellipsoid"]["scale"].get<double>() * 1.5;
+    r = runCli("segment " + atlas() + " --recipe " +
+                   writeRecipe("e.json", {{"classifier", {{"classes", {cls}}}}}), dir->path());
+    EXPECT_EQ(r.status, 1);
+    expectOneErrorLine(r, "recorded ellipsoid");
+    test::writeFile(dir->path() / "f.json", "{\"format\": \"cryoatlas-recipe-1\", \"source\": ");
+    r = runCli("segment " + atlas() + " --recipe " + file("f.json"), dir->path());
+    EXPECT_EQ(r.status, 1);
+    expectOneErrorLine(r, "not valid JSON");
+    r = runCli("segment " + atlas() + " --recipe " +
+                   writeRecipe("g.json", {{"components", {{"select", "seeds"}, {"seeds", {{1, 1, 1}}}}}}),
+               dir->path());
+    EXPECT_EQ(r.status, 1);
+    expectOneErrorLine(r, "seed");
+}
+
+}  // namespace
+}  // namespace cryoatlas
