@@ -69,15 +69,12 @@ std::vector<fs::path> recipes() {
     return out;
 }
 
-/// The goal is Dice >= 0.95 for every object thicker than 5 voxels. These recipes do not
-/// reach it yet; each keeps its measured figure as a floor so that it cannot get worse unnoticed.
-/// (Colour alone confuses skin, stomach wall and bone with fat; partial-volume boundary voxels
-/// cost the small objects a few percent.)
+/// The goal is Dice >= 0.95 for every object thicker than 5 voxels. These three recipes
+/// do not reach it yet; each keeps its measured figure as a floor so that it cannot get worse
+/// unnoticed. The stomach wall and the vertebra's cortical shell are only about 6 voxels thick
+/// and overlap fat in colour; the medulla is small and loses partial-volume boundary voxels.
 const std::map<std::string, double> kBelowGoal = {
-    {"aorta", 0.915},       {"fat", 0.935},    {"kidney_left", 0.925},
-    {"kidney_left_medulla", 0.90}, {"stomach", 0.485}, {"vertebra", 0.74},
-    {"vertebra_marrow", 0.65},
-};
+    {"kidney_left_medulla", 0.94}, {"stomach", 0.84}, {"vertebra", 0.935}};
 
 TEST(PhantomRecipes, RecoverEveryObjectWithDiceAtLeast095) {
     const ingest::Phantom& p = phantom();

@@ -1,0 +1,123 @@
+// A whole recipe on a Visible-Human-head-sized colour volume: classify (one fitted ellipsoid),
+// open r = 1, connected components, pick by seed, on the 512 x 512 x 250 phantom. Goals: <= 1 s
+// on 2 cores, and peak memory <= 2x the RGB volume. The phantom is generated in a child process
+// and handed over as a raw NRRD file, so this process's peak resident size (getrusage) holds
+// only the volume, the recipe's working set and the program itself. Median of 5 runs.
+//   bench_recipe [--threads N]
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "atlas/core/hash.h"
+#include "atlas/core/parallel.h"
+#include "bench_support.h"
+#include "ingest/nrrd.h"
+#include "ingest/phantom.h"
+#include "segment/recipe_runner.h"
+
+namespace fs = std::filesystem;
+using namespace cryoatlas;
+
+namespace {
+
+class OneSource : public segment::RecipeResolver {
+public:
+    explicit OneSource(AnyVolume v) : mVolume(std::move(v)) {}
+    const AnyVolume& source(const segment::SourceRef&) override { return mVolume; }
+    Mask entryMask(const segment::EntryRef&) override { throw Error("no entries"); }
+
+private:
+    AnyVolume mVolume;
+};
+
+double peakMiB() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return double(u.ru_maxrss) / 1024.0;  // KiB on Linux
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    int threads = 0;
+    for (int i = 1; i + 1 < argc; ++i)
+        if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
+    ThreadLimit limit(threads);
+
+    const fs::path tmp = fs::temp_directory_path() / ("cryoatlas-bench-recipe-" + std::to_string(getpid()));
+    fs::create_directories(tmp);
+    ingest::PhantomOptions o;
+    o.size = {512, 512, 250};
+    const pid_t child = fork();
+    if (child == 0) {
+        const ingest::Phantom p = ingest::makePhantom(o);
+        ingest::writeNrrd(AnyVolume(p.rgb), tmp / "rgb.nrrd", ingest::NrrdEncoding::Raw);
+        std::FILE* f = std::fopen((tmp / "objects.json").c_str(), "w");
+        std::fputs(p.description.dump().c_str(), f);
+        std::fclose(f);
+        _exit(0);
+    }
+    int status = 0;
+    waitpid(child, &status, 0);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        std::fprintf(stderr, "phantom generation failed\n");
+        return 1;
+    }
+    const double baseMiB = peakMiB();
+    AnyVolume rgb = ingest::readNrrd(tmp / "rgb.nrrd");
+    const nlohmann::json desc = nlohmann::json::parse(std::ifstream(tmp / "objects.json"));
+    fs::remove_all(tmp);
+    const double volumeMiB = double(byteCount(rgb)) / (1024.0 * 1024.0);
+    const Geometry g = geometryOf(rgb);
+
+    // Outline a square in the left back muscle on its centre slice; seed at its centre.
+    glm::dvec3 centreMm{0.0};
+    for (const auto& obj : desc["objects"])
+        if (obj["name"] == "muscle_back_left")
+            centreMm = {obj["centre"][0].get<double>(), obj["centre"][1].get<double>(),
+                        obj["centre"][2].get<double>()};
+    const glm::dvec3 c = glm::dvec3(g.voxelFromWorld() * glm::dvec4(centreMm, 1.0));
+    const int64_t cx = std::llround(c.x), cy = std::llround(c.y), cz = std::llround(c.z);
+    segment::Recipe r;
+    r.object = "muscle_back_left";
+    r.source = {"rgb", hashVolume(rgb)};
+    segment::ColourClassSpec cls;
+    cls.f = 3.0;
+    for (int64_t dz : {-20, 0, 20})
+        cls.outlines.push_back({cz + dz,
+                                {{cx - 8.5, cy - 4.5}, {cx + 8.5, cy - 4.5}, {cx + 8.5, cy + 4.5},
+                                 {cx - 8.5, cy + 4.5}}});
+    r.classes.push_back(cls);
+    r.morphology.push_back({segment::MorphologyOp::Open, segment::StructuringElement{}});
+    r.components = segment::ComponentChoice::bySeeds({{cx, cy, cz}}, segment::Connectivity::Face6);
+
+    OneSource resolver(std::move(rgb));
+    segment::RecipeResult last;
+    std::vector<std::vector<double>> steps;
+    const double total = bench::medianSeconds(5, [&] {
+        last = segment::runRecipe(r, resolver);
+        std::vector<double> s;
+        for (const auto& st : last.steps) s.push_back(st.seconds);
+        steps.push_back(s);
+    });
+    const double peak = peakMiB();
+    std::printf("whole recipe on the 512x512x250 RGB phantom (%.0f MiB), %d thread(s), median of 5\n",
+                volumeMiB, ThreadLimit::current());
+    for (size_t i = 0; i < last.steps.size(); ++i) {
+        std::vector<double> v;
+        for (const auto& s : steps) v.push_back(s[i]);
+        std::sort(v.begin(), v.end());
+        std::printf("  %-20s %8.1f ms\n", last.steps[i].step.c_str(), v[v.size() / 2] * 1e3);
+    }
+    std::printf("  total                %8.1f ms   (goal <= 1000 ms)  -> %lld voxels, %lld components\n",
+                total * 1e3, static_cast<long long>(last.stats.voxels),
+                static_cast<long long>(last.componentCount));
+    std::printf("peak resident %.0f MiB = %.2fx the RGB volume (goal <= 2x); before loading %.0f MiB\n",
+                peak, peak / volumeMiB, baseMiB);
+    return 0;
+}
