@@ -148,6 +148,48 @@ TEST_F(CliTest, BadInputLeavesTheAtlasUnchanged) {
     EXPECT_EQ(after, beforeBlobs);
 }
 
+TEST_F(CliTest, IngestsVolumeFilesRawSlicesAndDownsamples) {
+    // A NRRD file carries its own spacing and origin.
+    test::writeFile(dir / "v.nrrd", "NRRD0004\ntype: uint16\ndimension: 3\nsizes: 4 3 2\n"
+                                    "space dimension: 3\nspace directions: (0.5,0,0) (0,0.5,0) (0,0,2)\n"
+                                    "space origin: (10,20,30)\nendian: little\nencoding: raw\n\n" +
+                                    std::string(4 * 3 * 2 * 2, '\x01'));
+    auto r = runCli("ingest " + a() + "'" + (dir / "v.nrrd").string() + "' --name vol --modality mri --json",
+                    dir.path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    auto doc = nlohmann::json::parse(r.out);
+    EXPECT_DOUBLE_EQ(doc["geometry"]["spacing"][2].get<double>(), 2.0);
+    EXPECT_DOUBLE_EQ(doc["geometry"]["origin"][1].get<double>(), 20.0);
+    EXPECT_EQ(doc["voxelType"], "uint16");
+
+    // Visible Human style planar .raw slices (here 6 x 4 pixels), one of them all zero.
+    for (int z = 0; z < 3; ++z) {
+        std::string bytes(6 * 4 * 3, char(z == 1 ? 0 : 40 + z));
+        test::writeFile(dir / ("a_vm" + std::to_string(1000 + z) + ".raw"), bytes);
+    }
+    r = runCli("ingest " + a() + "'" + (dir / "a_vm*.raw").string() +
+                   "' --raw-size 6x4 --name raw --modality rgb --spacing 0.33,0.33,1 --json",
+               dir.path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("missing"), std::string::npos) << r.err;  // the all-zero slice is reported
+    doc = nlohmann::json::parse(r.out);
+    EXPECT_EQ(doc["dims"], nlohmann::json({6, 4, 3}));
+    EXPECT_EQ(doc["provenance"]["missingSlices"], nlohmann::json({1}));
+
+    // Down-sampling 3 x 3 in-plane keeps world positions: spacing x3, origin at the block centre.
+    r = runCli("ingest " + a() + "'" + (dir / "rgb").string() +
+                   "' --name small --modality rgb --spacing 0.33,0.33,1 --downsample 3 --json",
+               dir.path());
+    ASSERT_EQ(r.status, 0) << r.err;
+    doc = nlohmann::json::parse(r.out);
+    EXPECT_EQ(doc["dims"], nlohmann::json({8, 5, 10}));
+    EXPECT_NEAR(doc["geometry"]["spacing"][0].get<double>(), 0.99, 1e-12);
+    EXPECT_NEAR(doc["geometry"]["origin"][0].get<double>(), 0.33, 1e-12);
+    r = runCli("ingest " + a() + "'" + (dir / "rgb").string() +
+                   "' --name tiny --modality rgb --downsample 0", dir.path());
+    EXPECT_EQ(r.status, 2);
+}
+
 TEST_F(CliTest, RegisterPrintsResidualsAndRefusesDegenerateLandmarks) {
     ASSERT_EQ(runCli("ingest " + a() + "'" + (dir / "rgb").string() + "' --name rgb --modality rgb "
                      "--spacing 0.5,0.5,1", dir.path()).status, 0);
