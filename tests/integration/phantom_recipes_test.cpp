@@ -69,12 +69,11 @@ std::vector<fs::path> recipes() {
     return out;
 }
 
-/// The goal is Dice >= 0.95 for every object thicker than 5 voxels. These three recipes
-/// do not reach it yet; each keeps its measured figure as a floor so that it cannot get worse
+/// The goal is Dice >= 0.95 for every object thicker than 5 voxels. These two recipes do
+/// not reach it yet; each keeps its measured figure as a floor so that it cannot get worse
 /// unnoticed. The stomach wall and the vertebra's cortical shell are only about 6 voxels thick
-/// and overlap fat in colour; the medulla is small and loses partial-volume boundary voxels.
-const std::map<std::string, double> kBelowGoal = {
-    {"kidney_left_medulla", 0.94}, {"stomach", 0.84}, {"vertebra", 0.935}};
+/// and overlap fat in colour.
+const std::map<std::string, double> kBelowGoal = {{"stomach", 0.855}, {"vertebra", 0.94}};
 
 TEST(PhantomRecipes, RecoverEveryObjectWithDiceAtLeast095) {
     const ingest::Phantom& p = phantom();
