@@ -1,5 +1,7 @@
 # Warnings for all project targets, and the "Sanitize" build type (ASan + UBSan).
-set(CRYOATLAS_WARNINGS -Wall -Wextra -Wpedantic -Wno-deprecated-declarations)
+# -Wno-restrict: GCC 12 reports a false -Wrestrict inside std::string's operator+ at -O2 (GCC bug
+# 105329); it fires on ordinary "literal" + std::string code.
+set(CRYOATLAS_WARNINGS -Wall -Wextra -Wpedantic -Wno-deprecated-declarations -Wno-restrict)
 
 set(CMAKE_CXX_FLAGS_SANITIZE
     "-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"

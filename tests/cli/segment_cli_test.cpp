@@ -21,6 +21,13 @@ protected:
         const auto info = nlohmann::json::parse(
             runCli("info " + atlas() + " --json", dir->path()).out);
         rgbHash = info["sources"][0]["contentHash"];
+        // The colour class every recipe here uses: two outlines in the phantom's fat.
+        for (const char* z : {"24", "20"})
+            ASSERT_EQ(runCli("sample " + atlas() + " --source rgb --z " + z +
+                                 " --polygon \"14,28 20,28 20,34 14,34\" --add-to " + file("s.json"),
+                             dir->path()).status, 0);
+        ASSERT_EQ(runCli("fit " + file("s.json") + " --f 3 --out " + file("class.json"), dir->path())
+                      .status, 0);
     }
     static void TearDownTestSuite() { delete dir; }
     static std::string atlas() { return "'" + (dir->path() / "d" / "atlas").string() + "'"; }
@@ -54,20 +61,21 @@ void expectOneErrorLine(const test::RunResult& r, const std::string& mentions) {
 }
 
 TEST_F(SegmentCli, SampleFitSegmentIsDeterministic) {
-    // Two outlines in the phantom's fat (the body's left side at mid height).
+    // The suite's two outlines again, into a file of this test's own.
     auto r = runCli("sample " + atlas() + " --source rgb --z 24 --polygon \"14,28 20,28 20,34 14,34\" "
-                    "--add-to " + file("s.json"), dir->path());
+                    "--add-to " + file("s2.json"), dir->path());
     ASSERT_EQ(r.status, 0) << r.err;
     r = runCli("sample " + atlas() + " --source rgb --z 20 --polygon \"14,28 20,28 20,34 14,34\" "
-               "--add-to " + file("s.json") + " --json", dir->path());
+               "--add-to " + file("s2.json") + " --json", dir->path());
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_EQ(nlohmann::json::parse(r.out)["outlines"], 2);
-    r = runCli("fit " + file("s.json") + " --f 3 --out " + file("class.json") + " --plot " +
+    r = runCli("fit " + file("s2.json") + " --f 3 --out " + file("class2.json") + " --plot " +
                file("plot.png") + " --json", dir->path());
     ASSERT_EQ(r.status, 0) << r.err;
     const auto fit = nlohmann::json::parse(r.out);
     EXPECT_GT(fit["kept"].get<int>(), 50);
     EXPECT_TRUE(fs::exists(dir->path() / "plot.png"));
+    EXPECT_EQ(test::readFile(dir->path() / "class2.json"), test::readFile(dir->path() / "class.json"));
 
     const std::string recipe = writeRecipe("fat.recipe.json", nlohmann::json::object());
     r = runCli("segment " + atlas() + " --recipe " + recipe + " --json --threads 1", dir->path());
@@ -83,7 +91,6 @@ TEST_F(SegmentCli, SampleFitSegmentIsDeterministic) {
 }
 
 TEST_F(SegmentCli, BadRecipesGiveOneClearError) {
-    if (!fs::exists(dir->path() / "class.json")) GTEST_SKIP() << "needs the fit of the first test";
     auto r = runCli("segment " + atlas() + " --recipe " +
                         writeRecipe("a.json", {{"colour", "red"}}), dir->path());
     EXPECT_EQ(r.status, 1);

@@ -18,7 +18,7 @@ std::vector<LandmarkPair> pairsThrough(const glm::dmat4& t, const std::vector<gl
     for (size_t i = 0; i < pts.size(); ++i) {
         glm::dvec3 f = glm::dvec3(t * glm::dvec4(pts[i], 1.0));
         if (noise > 0) f += glm::dvec3(n(rng), n(rng), n(rng));
-        out.push_back({"p" + std::to_string(i), pts[i], f});
+        out.push_back({std::to_string(i), pts[i], f});
     }
     return out;
 }
