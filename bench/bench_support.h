@@ -11,6 +11,13 @@
 
 namespace cryoatlas::bench {
 
+/// The median (mean of the two middle values for an even count; 0 when empty).
+inline double median(std::vector<double> t) {
+    if (t.empty()) return 0.0;
+    std::sort(t.begin(), t.end());
+    return t.size() % 2 ? t[t.size() / 2] : 0.5 * (t[t.size() / 2 - 1] + t[t.size() / 2]);
+}
+
 /// Runs fn `runs` times and returns the median wall time in seconds.
 inline double medianSeconds(int runs, const std::function<void()>& fn) {
     std::vector<double> t;
@@ -19,8 +26,7 @@ inline double medianSeconds(int runs, const std::function<void()>& fn) {
         fn();
         t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
     }
-    std::sort(t.begin(), t.end());
-    return t.size() % 2 ? t[t.size() / 2] : 0.5 * (t[t.size() / 2 - 1] + t[t.size() / 2]);
+    return median(std::move(t));
 }
 
 /// $CRYOATLAS_DATA, else ../shared/data beside the repository, when it exists.
