@@ -9,6 +9,7 @@
 #include "ingest/compression.h"
 #include "ingest/metaimage.h"
 #include "ingest/raw_decode.h"
+#include "ingest/reader_test_support.h"
 #include "support/test_support.h"
 
 namespace cryoatlas::ingest {
@@ -16,19 +17,6 @@ namespace {
 
 using test::TempDir;
 using test::writeFile;
-
-template <typename T>
-std::string pack(const std::vector<T>& values, bool bigEndian) {
-    std::string s(values.size() * sizeof(T), '\0');
-    for (size_t i = 0; i < values.size(); ++i)
-        storeValue(reinterpret_cast<uint8_t*>(s.data()) + i * sizeof(T), values[i], bigEndian);
-    return s;
-}
-
-std::string gzip(const std::string& s) {
-    const auto z = gzipBytes(reinterpret_cast<const uint8_t*>(s.data()), s.size());
-    return {z.begin(), z.end()};
-}
 
 // A zlib stream (as ITK writes .zraw) of stored deflate blocks, with its Adler-32 checksum.
 std::string zlibStored(const std::string& data) {

@@ -10,6 +10,7 @@
 #include "ingest/compression.h"
 #include "ingest/nifti.h"
 #include "ingest/raw_decode.h"
+#include "ingest/reader_test_support.h"
 #include "support/test_support.h"
 
 namespace cryoatlas::ingest {
@@ -17,19 +18,6 @@ namespace {
 
 using test::TempDir;
 using test::writeFile;
-
-template <typename T>
-std::string pack(const std::vector<T>& values, bool bigEndian) {
-    std::string s(values.size() * sizeof(T), '\0');
-    for (size_t i = 0; i < values.size(); ++i)
-        storeValue(reinterpret_cast<uint8_t*>(s.data()) + i * sizeof(T), values[i], bigEndian);
-    return s;
-}
-
-std::string gzip(const std::string& s) {
-    const auto z = gzipBytes(reinterpret_cast<const uint8_t*>(s.data()), s.size());
-    return {z.begin(), z.end()};
-}
 
 // The header fields these tests vary; the rest stay zero.
 struct Spec {

@@ -10,17 +10,11 @@
 
 #include "atlas/core/error.h"
 #include "atlas/core/parallel.h"
+#include "segment/mask_test_support.h"
 #include "segment/colour_classifier.h"
 
 namespace cryoatlas::segment {
 namespace {
-
-glm::dmat3 rotation(double ax, double ay, double az) {
-    glm::dmat4 m = glm::rotate(glm::dmat4(1.0), az, glm::dvec3(0, 0, 1));
-    m = glm::rotate(m, ay, glm::dvec3(0, 1, 0));
-    m = glm::rotate(m, ax, glm::dvec3(1, 0, 0));
-    return glm::dmat3(m);
-}
 
 Ellipsoid sphere(glm::dvec3 c, double radius) {
     return Ellipsoid(c, glm::dmat3(1.0), {1, 1, 1}, radius);

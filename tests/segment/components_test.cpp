@@ -8,23 +8,13 @@
 
 #include "atlas/core/error.h"
 #include "atlas/core/parallel.h"
+#include "segment/mask_test_support.h"
 #include "segment/components.h"
 
 using namespace cryoatlas;
 using namespace cryoatlas::segment;
 
 namespace {
-
-Mask randomMask(const Dims& dims, double density, uint64_t seed) {
-    Mask m(dims);
-    std::mt19937_64 rng(seed);
-    std::bernoulli_distribution on(density);
-    for (int64_t z = 0; z < dims[2]; ++z)
-        for (int64_t y = 0; y < dims[1]; ++y)
-            for (int64_t x = 0; x < dims[0]; ++x)
-                if (on(rng)) m.set(x, y, z, true);
-    return m;
-}
 
 Mask maskOf(const Dims& dims, const std::vector<Dims>& voxels) {
     Mask m(dims);

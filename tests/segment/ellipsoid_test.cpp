@@ -11,6 +11,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "atlas/core/error.h"
+#include "segment/mask_test_support.h"
 #include "segment/ellipsoid.h"
 
 namespace cryoatlas::segment {
@@ -20,13 +21,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 glm::dvec3 vec(const Rgb8& c) { return {double(c.r), double(c.g), double(c.b)}; }
-
-glm::dmat3 rotation(double ax, double ay, double az) {
-    glm::dmat4 m = glm::rotate(glm::dmat4(1.0), az, glm::dvec3(0, 0, 1));
-    m = glm::rotate(m, ay, glm::dvec3(0, 1, 0));
-    m = glm::rotate(m, ax, glm::dvec3(1, 0, 0));
-    return glm::dmat3(m);
-}
 
 bool finiteEllipsoid(const Ellipsoid& e) {
     for (int i = 0; i < 3; ++i) {

@@ -7,17 +7,11 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "atlas/core/error.h"
+#include "segment/mask_test_support.h"
 #include "segment/fit_plot.h"
 
 namespace cryoatlas::segment {
 namespace {
-
-glm::dmat3 rotation(double ax, double ay, double az) {
-    glm::dmat4 m = glm::rotate(glm::dmat4(1.0), az, glm::dvec3(0, 0, 1));
-    m = glm::rotate(m, ay, glm::dvec3(0, 1, 0));
-    m = glm::rotate(m, ax, glm::dvec3(1, 0, 0));
-    return glm::dmat3(m);
-}
 
 bool near(const Volume<Rgb8>& img, glm::ivec2 p, const Rgb8& colour, int radius) {
     for (int dy = -radius; dy <= radius; ++dy)

@@ -9,6 +9,7 @@
 
 #include "atlas/core/error.h"
 #include "atlas/core/parallel.h"
+#include "segment/mask_test_support.h"
 #include "segment/components.h"
 #include "segment/morphology.h"
 #include "segment/structuring_element.h"
@@ -17,17 +18,6 @@ using namespace cryoatlas;
 using namespace cryoatlas::segment;
 
 namespace {
-
-Mask randomMask(const Dims& dims, double density, uint64_t seed) {
-    Mask m(dims);
-    std::mt19937_64 rng(seed);
-    std::bernoulli_distribution on(density);
-    for (int64_t z = 0; z < dims[2]; ++z)
-        for (int64_t y = 0; y < dims[1]; ++y)
-            for (int64_t x = 0; x < dims[0]; ++x)
-                if (on(rng)) m.set(x, y, z, true);
-    return m;
-}
 
 // A union of random balls: structure that survives erosion, unlike white noise.
 Mask blobMask(const Dims& dims, int blobs, double maxRadius, uint64_t seed) {
