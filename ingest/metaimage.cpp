@@ -20,9 +20,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr size_t kMaxHeaderBytes = size_t(1) << 20;
-constexpr int64_t kMaxSize = int64_t(1) << 40;
-
 struct MetaHeader {
     std::string file;
     std::map<std::string, std::string> fields;  // lower-case key -> value

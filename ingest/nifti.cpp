@@ -19,7 +19,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr size_t kHeaderBytes = 348;
-constexpr int64_t kMaxSize = int64_t(1) << 40;
 
 // Field offsets in the NIfTI-1 header (nifti1.h).
 enum Offset : size_t {

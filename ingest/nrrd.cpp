@@ -26,9 +26,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr size_t kMaxHeaderBytes = size_t(1) << 20;
-constexpr int64_t kMaxSize = int64_t(1) << 40;
-
 struct NrrdHeader {
     std::string file;                           // for messages
     std::map<std::string, std::string> fields;  // normalized name -> value

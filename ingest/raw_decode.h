@@ -25,6 +25,11 @@
 
 namespace cryoatlas::ingest {
 
+/// Limits every reader applies before allocating: a text header of at most 1 MiB, and at most
+/// 2^40 samples along any axis (so hostile headers cannot ask for absurd buffers).
+constexpr size_t kMaxHeaderBytes = size_t(1) << 20;
+constexpr int64_t kMaxSize = int64_t(1) << 40;
+
 /// Sample types that the file formats store (per channel).
 enum class SampleType {
     Int8,

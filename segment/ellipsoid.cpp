@@ -9,24 +9,19 @@
 #include <Eigen/Eigenvalues>
 
 #include "atlas/core/error.h"
+#include "atlas/core/text.h"
 
 namespace cryoatlas::segment {
 
 namespace {
 
-std::string num(double v) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.10g", v);
-    return buf;
-}
-
 std::string vecText(const glm::dvec3& v) {
     std::string s = "[";
-    s += num(v[0]);
+    s += text::formatNumber(v[0]);
     s += ", ";
-    s += num(v[1]);
+    s += text::formatNumber(v[1]);
     s += ", ";
-    s += num(v[2]);
+    s += text::formatNumber(v[2]);
     s += "]";
     return s;
 }
@@ -126,19 +121,19 @@ Ellipsoid::Ellipsoid(const glm::dvec3& centre, const glm::dmat3& axes, const glm
                 throw InputError(
                     "ellipsoid: axes must be orthonormal columns (within 1e-6); axes " +
                     std::to_string(i) + " and " + std::to_string(k) + " have dot " +
-                    num(glm::dot(axes[i], axes[k])));
+                    text::formatNumber(glm::dot(axes[i], axes[k])));
     for (int k = 0; k < 3; ++k)
         if (!std::isfinite(sigma2[k]) || sigma2[k] < 1e-12 || sigma2[k] > 1e12)
             throw InputError("ellipsoid: sigma2[" + std::to_string(k) +
                              "] must be finite and in [1e-12, 1e12] (8-bit units squared), got " +
-                             num(sigma2[k]));
+                             text::formatNumber(sigma2[k]));
     const double mx = std::max({sigma2[0], sigma2[1], sigma2[2]});
     const double mn = std::min({sigma2[0], sigma2[1], sigma2[2]});
     if (mn < kRelativeEigenFloor * mx)
         throw InputError("ellipsoid: sigma2 " + vecText(sigma2) +
                          " has a condition number above 1e8 (min must be >= 1e-8 * max)");
     if (!std::isfinite(scale) || scale <= 0.0 || scale > 1e6)
-        throw InputError("ellipsoid: scale must be finite and in (0, 1e6], got " + num(scale));
+        throw InputError("ellipsoid: scale must be finite and in (0, 1e6], got " + text::formatNumber(scale));
     mInverse = glm::dmat3(0.0);
     for (int k = 0; k < 3; ++k) mInverse += glm::outerProduct(axes[k], axes[k]) * (1.0 / sigma2[k]);
     // Exactly symmetric, whatever the rounding of the outer products.
@@ -264,7 +259,7 @@ EllipsoidFit fitEllipsoid(const std::vector<Rgb8>& samples, double f) {
         throw InputError("ellipsoid fit: the sample set is empty (outline at least one voxel)");
     if (!std::isfinite(f) || f <= 0.0)
         throw InputError("ellipsoid fit: f must be finite and > 0 (2 to 4 works well), got " +
-                         num(f));
+                         text::formatNumber(f));
     if (samples.size() > size_t(std::numeric_limits<int>::max()))
         throw InputError("ellipsoid fit: too many samples (at most 2^31 - 1)");
     EllipsoidFit fit;
@@ -290,9 +285,9 @@ EllipsoidFit fitEllipsoid(const std::vector<Rgb8>& samples, double f) {
     if (fit.keptCount == 0) {
         const double dmin = *std::min_element(dist.begin(), dist.end());
         throw InputError(
-            "ellipsoid fit: f = " + num(f) +
-            " keeps no sample (no distance to the median is <= f * mu_d = " + num(fit.limit) +
-            "); f must be >= " + num(dmin / fit.medianDistance) + " for these samples");
+            "ellipsoid fit: f = " + text::formatNumber(f) +
+            " keeps no sample (no distance to the median is <= f * mu_d = " + text::formatNumber(fit.limit) +
+            "); f must be >= " + text::formatNumber(dmin / fit.medianDistance) + " for these samples");
     }
     if (fit.medianDistance == 0.0 && fit.rejectedCount > 0)
         fit.warnings.push_back(
@@ -329,7 +324,7 @@ EllipsoidFit fitEllipsoid(const std::vector<Rgb8>& samples, double f) {
     for (int k = 0; k < 3; ++k)
         if (!(lambda[k] >= kQuantisationVariance)) {
             fit.warnings.push_back("degenerate: eigenvalue " + std::to_string(k) + " (axis " +
-                                   vecText(axes[k]) + ") floored from " + num(lambda[k]) +
+                                   vecText(axes[k]) + ") floored from " + text::formatNumber(lambda[k]) +
                                    " to 1/12, the 8-bit quantisation variance");
             lambda[k] = kQuantisationVariance;
         }

@@ -8,17 +8,12 @@
 #include <limits>
 
 #include "atlas/core/error.h"
+#include "atlas/core/text.h"
 #include "atlas/core/parallel.h"
 
 namespace cryoatlas::segment {
 
 namespace {
-
-std::string num(double v) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.10g", v);
-    return buf;
-}
 
 // Packs 64 flags (bytes 0 or 1) into a word, bit i = flags[i]: per 8 bytes, one multiply moves
 // byte i to bit 56 + i with no carries.
@@ -83,24 +78,13 @@ Mask classifyInteger(const Volume<T>& volume, const ThresholdInterval& interval,
 
 }  // namespace
 
-VoxelBox resolveRegion(const std::optional<VoxelBox>& region, const Dims& dims) {
-    if (!region) return VoxelBox{{0, 0, 0}, dims};
-    const VoxelBox& b = *region;
-    for (int a = 0; a < 3; ++a)
-        if (b.begin[a] < 0 || b.begin[a] > b.end[a] || b.end[a] > dims[a])
-            throw InputError("region: box " + formatDims(b.begin) + " .. " + formatDims(b.end) +
-                             " must satisfy 0 <= begin <= end <= " + formatDims(dims) +
-                             " (half-open voxel indices) on every axis");
-    return b;
-}
-
 void validate(const ThresholdInterval& interval) {
     if (!std::isfinite(interval.lo) || !std::isfinite(interval.hi))
-        throw InputError("threshold: lo and hi must be finite numbers, got [" + num(interval.lo) +
-                         ", " + num(interval.hi) + "]");
+        throw InputError("threshold: lo and hi must be finite numbers, got [" + text::formatNumber(interval.lo) +
+                         ", " + text::formatNumber(interval.hi) + "]");
     if (interval.lo > interval.hi)
-        throw InputError("threshold: lo must be <= hi, got [" + num(interval.lo) + ", " +
-                         num(interval.hi) + "]");
+        throw InputError("threshold: lo must be <= hi, got [" + text::formatNumber(interval.lo) + ", " +
+                         text::formatNumber(interval.hi) + "]");
 }
 
 nlohmann::json toJson(const ThresholdInterval& interval) {

@@ -4,9 +4,6 @@
 // floor(hi), which is exactly the same set and keeps the loop in integers; float volumes compare
 // in double, so NaN voxels are never inside. Each 64-voxel mask word is built from 64 byte flags
 // packed with one multiply per 8 voxels, so the loop has no branches.
-//
-// VoxelBox, the region that every classifier takes, lives here too (the colour classifier
-// includes this header).
 #pragma once
 
 #include <optional>
@@ -15,25 +12,9 @@
 
 #include "atlas/core/mask.h"
 #include "atlas/core/volume.h"
+#include "segment/voxel_box.h"
 
 namespace cryoatlas::segment {
-
-/// A box of voxel indices, half-open: begin <= index < end on each axis.
-struct VoxelBox {
-    Dims begin{0, 0, 0};
-    Dims end{0, 0, 0};
-
-    bool empty() const { return end[0] <= begin[0] || end[1] <= begin[1] || end[2] <= begin[2]; }
-    int64_t voxelCount() const {
-        return empty() ? 0 : (end[0] - begin[0]) * (end[1] - begin[1]) * (end[2] - begin[2]);
-    }
-    friend bool operator==(const VoxelBox&, const VoxelBox&) = default;
-};
-
-/// The region a classifier works on: the whole volume when `region` is empty, else `region`
-/// after checking 0 <= begin <= end <= dims on each axis (InputError naming the region and the
-/// valid range otherwise). An empty box is valid and gives an empty mask.
-VoxelBox resolveRegion(const std::optional<VoxelBox>& region, const Dims& dims);
 
 /// A closed interval [lo, hi] of scalar values, in the volume's own units (raw uint8 or uint16
 /// values, or float values such as Hounsfield units).

@@ -3,6 +3,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 
 #include "atlas/core/error.h"
 
@@ -68,6 +69,12 @@ std::vector<double> parseDoubles(std::string_view s, size_t count, const std::st
     std::vector<double> out;
     for (const auto& p : parts) out.push_back(parseDouble(p, what));
     return out;
+}
+
+std::string formatNumber(double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.10g", v);
+    return buf;
 }
 
 glm::dvec3 parseVec3(std::string_view s, const std::string& what) {

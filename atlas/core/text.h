@@ -23,6 +23,8 @@ int64_t parseInt(std::string_view s, const std::string& what, int64_t lo = INT64
                  int64_t hi = INT64_MAX);
 /// Exactly `count` finite doubles separated by commas and/or whitespace.
 std::vector<double> parseDoubles(std::string_view s, size_t count, const std::string& what);
+/// A number for messages: up to 10 significant digits, "%.10g".
+std::string formatNumber(double v);
 /// Three finite doubles, "0.33,0.33,1".
 glm::dvec3 parseVec3(std::string_view s, const std::string& what);
 
