@@ -9,7 +9,7 @@ packages=(
     libopenimageio-dev openimageio-tools
     libglm-dev libeigen3-dev
     libsqlite3-dev nlohmann-json3-dev libvalijson-dev libcli11-dev libssl-dev
-    libgtest-dev libgmock-dev libbenchmark-dev
+    libgtest-dev libgmock-dev
 )
 
 missing=()
