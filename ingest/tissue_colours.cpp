@@ -87,8 +87,10 @@ std::vector<TissueColour> buildTissues() {
                "derived: 0.4 myocardium + 0.6 marrow"),
         tissue("kidney_medulla", blend({{0.5, &kMyocardium}, {0.5, &kBlood}}), 30.0,
                "derived: 0.5 myocardium + 0.5 blood"),
-        tissue("stomach_wall", blend({{0.6, &kFat}, {0.4, &kMarrow}}), 45.0,
-               "derived: 0.6 fat + 0.4 marrow"),
+        // The gastric wall is pink-brown muscle and mucosa, not fat-coloured; a mostly fat blend
+        // made it indistinguishable from the fat around it.
+        tissue("stomach_wall", blend({{0.2, &kFat}, {0.8, &kMarrow}}), 45.0,
+               "derived: 0.2 fat + 0.8 marrow"),
         tissue("stomach_contents", blend({{0.5, &kFat}, {0.5, &kGel}}), 15.0,
                "derived: 0.5 fat + 0.5 gel"),
     };

@@ -69,12 +69,6 @@ std::vector<fs::path> recipes() {
     return out;
 }
 
-/// The goal is Dice >= 0.95 for every object thicker than 5 voxels. These two recipes do
-/// not reach it yet; each keeps its measured figure as a floor so that it cannot get worse
-/// unnoticed. The stomach wall and the vertebra's cortical shell are only about 6 voxels thick
-/// and overlap fat in colour.
-const std::map<std::string, double> kBelowGoal = {{"stomach", 0.855}, {"vertebra", 0.94}};
-
 TEST(PhantomRecipes, RecoverEveryObjectWithDiceAtLeast095) {
     const ingest::Phantom& p = phantom();
     PhantomResolver resolver(p);
@@ -97,9 +91,7 @@ TEST(PhantomRecipes, RecoverEveryObjectWithDiceAtLeast095) {
                     r.object.c_str(), d, static_cast<long long>(o.a), static_cast<long long>(o.b),
                     static_cast<long long>(o.b - o.inter), static_cast<long long>(o.a - o.inter),
                     static_cast<long long>(res.componentCount), thin[r.object] ? "  [thin]" : "");
-        if (thin[r.object]) continue;  // reported, not held to the goal
-        const auto below = kBelowGoal.find(r.object);
-        EXPECT_GE(d, below == kBelowGoal.end() ? 0.95 : below->second) << r.object;
+        if (!thin[r.object]) EXPECT_GE(d, 0.95) << r.object;  // thin ones are reported only
     }
 }
 
