@@ -3,6 +3,7 @@
 // CT stacks from disk, register the CT to the RGB from landmarks), and writes a few slice images
 // to OUT/images. Later issues grow it into segmentation, replay and a rendered gallery.
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 
 #include "atlas/cli/context.h"
@@ -10,6 +11,7 @@
 #include "atlas/cli/register_run.h"
 #include "atlas/cli/source_io.h"
 #include "atlas/core/error.h"
+#include "atlas/core/text.h"
 #include "ingest/slice_stack.h"
 
 namespace cryoatlas::cli {
@@ -81,10 +83,10 @@ void run(DemoOptions& o, Context& ctx) {
         images.push_back(p.string());
     }
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::string text = "demo finished in " + std::to_string(secs).substr(0, 5) + " s\n" +
+    std::string text = "demo finished in " + text::formatNumber(std::round(secs * 100.0) / 100.0) + " s\n" +
                        "  atlas:  " + (out / "atlas").string() + " (sources rgb " +
                        formatDims(rgb.dims) + ", ct " + formatDims(ct.dims) + ")\n" +
-                       "  CT registration RMS " + std::to_string(reg.rmsMm) + " mm\n" +
+                       "  CT registration RMS " + text::formatNumber(reg.rmsMm) + " mm\n" +
                        "  images:";
     for (const auto& i : images) text += "\n    " + i.get<std::string>();
     ctx.result({{"atlas", (out / "atlas").string()},

@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "atlas/cli/context.h"
+#include "atlas/core/text.h"
 #include "store/atlas.h"
 
 namespace cryoatlas::cli {
@@ -23,13 +24,13 @@ void addInfoCommand(CLI::App& app, Context& ctx) {
             char spacing[96], line[512];
             std::snprintf(spacing, sizeof spacing, "%.4g x %.4g x %.4g mm", s.geometry.spacing.x,
                           s.geometry.spacing.y, s.geometry.spacing.z);
-            std::snprintf(line, sizeof line, "  %-12s %-4s %-8s %-14s %-24s %s%s\n",
+            std::snprintf(line, sizeof line, "  %-12s %-4s %-8s %-14s %-28s %s%s\n",
                           s.name.c_str(), s.modality.c_str(),
                           std::string(voxelTypeName(s.voxelType)).c_str(),
                           formatDims(s.dims).c_str(), spacing, s.contentHash.substr(0, 12).c_str(),
                           s.registration ? ("  registered to " + s.registration->toSource + " (" +
                                             s.registration->model + ", RMS " +
-                                            std::to_string(s.registration->rmsMm) + " mm)")
+                                            text::formatNumber(s.registration->rmsMm) + " mm)")
                                                .c_str()
                                          : "");
             text += line;
