@@ -49,21 +49,6 @@ std::string header(const std::string& type, const std::string& dataFile,
            type + "\n" + extra + "ElementDataFile = " + dataFile + "\n";
 }
 
-template <typename T>
-std::vector<T> ramp(size_t n, double first, double step) {
-    std::vector<T> v(n);
-    for (size_t i = 0; i < n; ++i) v[i] = T(first + step * double(i));
-    return v;
-}
-
-template <typename T>
-void expectTyped(const AnyVolume& any, const std::vector<T>& expected) {
-    ASSERT_TRUE(std::holds_alternative<Volume<T>>(any)) << int(voxelTypeOf(any));
-    const auto& v = std::get<Volume<T>>(any);
-    ASSERT_EQ(size_t(v.size()), expected.size());
-    EXPECT_TRUE(std::equal(expected.begin(), expected.end(), v.data()));
-}
-
 template <typename V>
 void expectFloat(const AnyVolume& any, const std::vector<V>& expected) {
     std::vector<float> f(expected.begin(), expected.end());

@@ -55,21 +55,6 @@ std::string niftiHeader(const Spec& s) {
     return h;
 }
 
-template <typename T>
-std::vector<T> ramp(size_t n, double first, double step) {
-    std::vector<T> v(n);
-    for (size_t i = 0; i < n; ++i) v[i] = T(first + step * double(i));
-    return v;
-}
-
-template <typename T>
-void expectTyped(const AnyVolume& any, const std::vector<T>& expected) {
-    ASSERT_TRUE(std::holds_alternative<Volume<T>>(any)) << int(voxelTypeOf(any));
-    const auto& v = std::get<Volume<T>>(any);
-    ASSERT_EQ(size_t(v.size()), expected.size());
-    EXPECT_TRUE(std::equal(expected.begin(), expected.end(), v.data()));
-}
-
 template <typename V>
 void expectFloat(const AnyVolume& any, const std::vector<V>& expected) {
     expectTyped(any, std::vector<float>(expected.begin(), expected.end()));

@@ -25,13 +25,6 @@ std::string header(const std::string& type, const std::string& extra,
            "\nsizes: " + sizes + "\n" + extra;
 }
 
-template <typename T>
-std::vector<T> ramp(size_t n, double first, double step) {
-    std::vector<T> v(n);
-    for (size_t i = 0; i < n; ++i) v[i] = T(first + step * double(i));
-    return v;
-}
-
 template <typename V>
 void expectFloatVolume(const AnyVolume& any, const std::vector<V>& expected) {
     ASSERT_EQ(voxelTypeOf(any), VoxelType::Float32);

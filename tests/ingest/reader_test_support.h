@@ -1,10 +1,15 @@
-// Helpers for the volume reader tests: voxel values packed in either byte order, and gzip, so
-// that tests can write NRRD, MetaImage and NIfTI files byte by byte.
+// Helpers for the volume reader tests: voxel values packed in either byte order, gzip, value
+// ramps and typed comparisons, so that tests can write NRRD, MetaImage and NIfTI files byte by
+// byte and check what comes back.
 #pragma once
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
 #include <string>
 #include <vector>
 
+#include "atlas/core/volume.h"
 #include "ingest/compression.h"
 #include "ingest/raw_decode.h"
 
@@ -21,6 +26,21 @@ inline std::string pack(const std::vector<T>& values, bool bigEndian) {
 inline std::string gzip(const std::string& s) {
     const auto z = gzipBytes(reinterpret_cast<const uint8_t*>(s.data()), s.size());
     return {z.begin(), z.end()};
+}
+
+template <typename T>
+inline std::vector<T> ramp(size_t n, double first, double step) {
+    std::vector<T> v(n);
+    for (size_t i = 0; i < n; ++i) v[i] = T(first + step * double(i));
+    return v;
+}
+
+template <typename T>
+inline void expectTyped(const AnyVolume& any, const std::vector<T>& expected) {
+    ASSERT_TRUE(std::holds_alternative<Volume<T>>(any)) << int(voxelTypeOf(any));
+    const auto& v = std::get<Volume<T>>(any);
+    ASSERT_EQ(size_t(v.size()), expected.size());
+    EXPECT_TRUE(std::equal(expected.begin(), expected.end(), v.data()));
 }
 
 }  // namespace cryoatlas::ingest
