@@ -27,12 +27,7 @@ Mask blobMask(const Dims& dims, int blobs, double maxRadius, uint64_t seed) {
     for (int b = 0; b < blobs; ++b) {
         const double cx = u(rng) * double(dims[0]), cy = u(rng) * double(dims[1]),
                      cz = u(rng) * double(dims[2]), r = 1 + u(rng) * (maxRadius - 1);
-        for (int64_t z = 0; z < dims[2]; ++z)
-            for (int64_t y = 0; y < dims[1]; ++y)
-                for (int64_t x = 0; x < dims[0]; ++x) {
-                    const double dx = double(x) - cx, dy = double(y) - cy, dz = double(z) - cz;
-                    if (dx * dx + dy * dy + dz * dz <= r * r) m.set(x, y, z, true);
-                }
+        paintSphere(m, {cx, cy, cz}, r);
     }
     return m;
 }

@@ -17,6 +17,7 @@
 #include <openvdb/tools/LevelSetUtil.h>
 #include <openvdb/tools/Morphology.h>
 
+#include "segment/mask_test_support.h"
 #include "segment/components.h"
 #include "segment/morphology.h"
 
@@ -89,12 +90,7 @@ Mask randomInterior(const Dims& dims, int64_t margin, double density, uint64_t s
         const double cx = margin + r + u(rng) * (double(dims[0]) - 2 * (margin + r) - 1);
         const double cy = margin + r + u(rng) * (double(dims[1]) - 2 * (margin + r) - 1);
         const double cz = margin + r + u(rng) * (double(dims[2]) - 2 * (margin + r) - 1);
-        for (int64_t z = 0; z < dims[2]; ++z)
-            for (int64_t y = 0; y < dims[1]; ++y)
-                for (int64_t x = 0; x < dims[0]; ++x) {
-                    const double dx = double(x) - cx, dy = double(y) - cy, dz = double(z) - cz;
-                    if (dx * dx + dy * dy + dz * dz <= r * r) m.set(x, y, z, true);
-                }
+        paintSphere(m, {cx, cy, cz}, r);
     }
     return m;
 }
