@@ -11,7 +11,7 @@
 
 #include "atlas/core/mask.h"
 #include "atlas/core/volume.h"
-#include "segment/mask_stats.h"
+#include "atlas/core/mask_stats.h"
 #include "segment/recipe.h"
 
 namespace cryoatlas::segment {

@@ -103,7 +103,7 @@ void run(const SegmentOptions& o, Context& ctx) {
     if (!o.out.empty()) text += "\n  preview -> " + o.out;
     nlohmann::json doc = {{"object", recipe.object},
                           {"hash", r.hash},
-                          {"statistics", segment::toJson(r.stats)},
+                          {"statistics", toJson(r.stats)},
                           {"componentCount", r.componentCount},
                           {"steps", steps},
                           {"seconds", total}};

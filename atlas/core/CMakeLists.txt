@@ -5,6 +5,7 @@ cryoatlas_module(core
     json_schema.cpp
     log.cpp
     mask.cpp
+    mask_stats.cpp
     parallel.cpp
     progress.cpp
     text.cpp

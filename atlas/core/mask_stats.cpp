@@ -1,4 +1,4 @@
-#include "segment/mask_stats.h"
+#include "atlas/core/mask_stats.h"
 
 #include <algorithm>
 #include <bit>
@@ -6,7 +6,7 @@
 
 #include "atlas/core/parallel.h"
 
-namespace cryoatlas::segment {
+namespace cryoatlas {
 
 namespace {
 
@@ -81,4 +81,4 @@ nlohmann::json toJson(const MaskStats& s) {
     return j;
 }
 
-}  // namespace cryoatlas::segment
+}  // namespace cryoatlas

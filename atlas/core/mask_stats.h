@@ -7,7 +7,7 @@
 
 #include "atlas/core/mask.h"
 
-namespace cryoatlas::segment {
+namespace cryoatlas {
 
 struct MaskStats {
     int64_t voxels = 0;
@@ -21,4 +21,4 @@ struct MaskStats {
 MaskStats maskStats(const Mask& mask, bool threaded = true);
 nlohmann::json toJson(const MaskStats& stats);
 
-}  // namespace cryoatlas::segment
+}  // namespace cryoatlas
