@@ -1,5 +1,5 @@
-// The JSON Schemas of the documents users write: recipe.schema.json (and later scenes and
-// entries), embedded at build time from the files in this folder.
+// The JSON Schemas of the documents users write: recipe.schema.json and entry.schema.json
+// (and later scenes), embedded at build time from the files in this folder.
 #pragma once
 
 #include <string_view>
@@ -8,5 +8,8 @@ namespace cryoatlas::schema {
 
 /// schema/recipe.schema.json: format "cryoatlas-recipe-1".
 std::string_view recipeSchema();
+/// schema/entry.schema.json: an entry version's metadata (name, kind, ontology, partOf, tags,
+/// message), format "cryoatlas-entry-1".
+std::string_view entrySchema();
 
 }  // namespace cryoatlas::schema

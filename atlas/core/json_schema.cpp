@@ -10,6 +10,48 @@
 
 namespace cryoatlas {
 
+namespace {
+
+/// Follows a local "$ref": "#/definitions/x".
+const nlohmann::json* resolve(const nlohmann::json& root, const nlohmann::json* node) {
+    for (int hops = 0; node && node->is_object() && node->contains("$ref") && hops < 8; ++hops) {
+        const std::string ref = (*node)["$ref"].get<std::string>();
+        if (ref.rfind("#/", 0) != 0) return nullptr;
+        try {
+            node = &root.at(nlohmann::json::json_pointer(ref.substr(1)));
+        } catch (const nlohmann::json::exception&) {
+            return nullptr;
+        }
+    }
+    return node;
+}
+
+/// The schema's own words for the value at valijson's context ("<root>", "[name]", "[1]"...):
+/// the "description" of the subschema reached through properties and items, if any.
+std::string describe(const nlohmann::json& root, const std::vector<std::string>& context) {
+    const nlohmann::json* node = &root;
+    for (const std::string& c : context) {
+        if (c.size() < 3 || c.front() != '[' || c.back() != ']') continue;  // "<root>"
+        const std::string key = c.substr(1, c.size() - 2);
+        node = resolve(root, node);
+        if (!node || !node->is_object()) return {};
+        const bool index = key.find_first_not_of("0123456789") == std::string::npos;
+        if (index && node->contains("items") && (*node)["items"].is_object())
+            node = &(*node)["items"];
+        else if (node->contains("properties") && (*node)["properties"].contains(key))
+            node = &(*node)["properties"][key];
+        else
+            return {};
+    }
+    node = resolve(root, node);
+    if (node && node->is_object() && node->contains("description") &&
+        (*node)["description"].is_string())
+        return (*node)["description"].get<std::string>();
+    return {};
+}
+
+}  // namespace
+
 void validateJson(const nlohmann::json& document, std::string_view schemaText,
                   const std::string& what) {
     const nlohmann::json schemaDoc = nlohmann::json::parse(schemaText);
@@ -36,7 +78,10 @@ void validateJson(const nlohmann::json& document, std::string_view schemaText,
     }
     std::string path;
     for (const auto& c : deepest.context) path += c;
-    throw InputError(what + ": " + (path.empty() ? "<root>" : path) + ": " + deepest.description);
+    std::string message = what + ": " + (path.empty() ? "<root>" : path) + ": " + deepest.description;
+    if (const std::string d = describe(schemaDoc, deepest.context); !d.empty())
+        message += " (" + d + ")";
+    throw InputError(message);
 }
 
 }  // namespace cryoatlas
