@@ -21,6 +21,25 @@ const char* kSourceColumns =
     "id, name, modality, voxel_type, dim_x, dim_y, dim_z, geometry, content_hash, blob, "
     "provenance, created_at";
 
+int readSchemaVersion(Database& db) {
+    try {
+        auto st = db.prepare("SELECT value FROM meta WHERE key = 'schema_version'");
+        if (!st.step()) throw VerificationError("atlas catalog has no schema_version");
+        return std::atoi(st.columnText(0).c_str());
+    } catch (const IoError& e) {
+        throw VerificationError(std::string("atlas catalog is damaged: ") + e.what());
+    }
+}
+
+/// Lifts the catalog from version `from` to kCatalogVersion inside the caller's transaction.
+void applyMigrations(Database& db, int from) {
+    const auto& steps = schema::catalogMigrations();
+    for (int v = from; v < schema::kCatalogVersion; ++v) db.exec(steps.at(size_t(v - 1)));
+    db.prepare("UPDATE meta SET value = ?1 WHERE key = 'schema_version'")
+        .bind(1, std::to_string(schema::kCatalogVersion))
+        .run();
+}
+
 }  // namespace
 
 std::string currentAuthor() {
@@ -62,13 +81,14 @@ Atlas Atlas::create(const fs::path& dir) {
     if (ec) throw IoError("cannot create " + dir.string() + ": " + ec.message());
     auto db = std::make_unique<Database>(dir / kCatalogFile, true);
     {
+        // Version 1, then every migration: the path an old atlas takes, taken by every new one.
         Transaction tx(*db);
-        db->exec(schema::catalogDdl());
-        db->prepare("INSERT INTO meta (key, value) VALUES ('schema_version', ?1), "
-                    "('format', 'cryoatlas-atlas'), ('created_at', ?2)")
-            .bind(1, std::to_string(schema::kCatalogVersion))
-            .bind(2, utcNow())
+        db->exec(schema::catalogBaseDdl());
+        db->prepare("INSERT INTO meta (key, value) VALUES ('schema_version', '1'), "
+                    "('format', 'cryoatlas-atlas'), ('created_at', ?1)")
+            .bind(1, utcNow())
             .run();
+        applyMigrations(*db, 1);
         tx.commit();
     }
     syncPath(dir, true);
@@ -93,17 +113,27 @@ Atlas Atlas::open(const fs::path& dir) {
         throw VerificationError("atlas " + dir.string() + " has catalog schema version " +
                                 std::to_string(v) + "; this build knows versions 1.." +
                                 std::to_string(schema::kCatalogVersion));
+    if (v < schema::kCatalogVersion) atlas.migrate();
     return atlas;
 }
 
-int Atlas::schemaVersion() const {
-    try {
-        auto st = mDb->prepare("SELECT value FROM meta WHERE key = 'schema_version'");
-        if (!st.step()) throw VerificationError("atlas catalog has no schema_version");
-        return std::atoi(st.columnText(0).c_str());
-    } catch (const IoError& e) {
-        throw VerificationError(std::string("atlas catalog is damaged: ") + e.what());
-    }
+void Atlas::migrate() {
+    Transaction tx(*mDb);
+    const int from = readSchemaVersion(*mDb);  // again under the lock: another process may
+                                               // have migrated it meanwhile
+    if (from >= schema::kCatalogVersion) return;
+    applyMigrations(*mDb, from);
+    appendEvent("migrate", mDir.filename().string(),
+                {{"from", from}, {"to", schema::kCatalogVersion}});
+    tx.commit();
+}
+
+int Atlas::schemaVersion() const { return readSchemaVersion(*mDb); }
+
+int64_t Atlas::lastEventId() const {
+    auto st = mDb->prepare("SELECT COALESCE(MAX(id), 0) FROM events");
+    st.step();
+    return st.columnInt(0);
 }
 
 int64_t Atlas::appendEvent(const std::string& kind, const std::string& subject,
@@ -130,19 +160,17 @@ SourceRecord Atlas::addSource(SourceRecord record,
     if (hasSource(record.name))
         throw ConflictError("source '" + record.name + "' already exists in atlas " +
                             mDir.string() + "; choose another --name");
-    const fs::path tmp = mBlobs->tempPath(".nrrd");
-    try {
-        writeBlob(tmp);
-    } catch (...) {
-        std::error_code ec;
-        fs::remove(tmp, ec);
-        throw;
-    }
-    const BlobStore::Adopted blob = mBlobs->adopt(tmp);
-    record.blob = blob.hash;
-    record.createdAt = utcNow();
+    TempBlob tmp = mBlobs->newTemp(".nrrd");
+    writeBlob(tmp.path());
 
+    // Adopting under the write lock keeps gc (which holds it too) from removing the blob before
+    // the row that references it commits.
     Transaction tx(*mDb);
+    if (hasSource(record.name))
+        throw ConflictError("source '" + record.name + "' already exists in atlas " +
+                            mDir.string() + "; choose another --name");
+    record.blob = mBlobs->adopt(tmp).hash;
+    record.createdAt = utcNow();
     const int64_t event = appendEvent(
         "ingest", record.name,
         {{"contentHash", record.contentHash}, {"blob", record.blob}, {"modality", record.modality}});

@@ -8,13 +8,18 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "atlas/core/mask.h"
 #include "store/blob_store.h"
+#include "store/entry_query.h"
+#include "store/entry_record.h"
 #include "store/source_record.h"
+#include "store/verify.h"
 
 namespace cryoatlas::store {
 
@@ -24,6 +29,21 @@ struct EventRecord {
     int64_t id = 0;
     std::string time, author, kind, subject;
     nlohmann::json payload;
+};
+
+/// What a curator asks to record. Metadata left unset is inherited from the entry's previous
+/// version; `expectVersion` is optimistic concurrency: the newest version the curator saw (0: the
+/// entry must not exist yet), and the commit fails with ConflictError if someone got there first.
+struct CommitRequest {
+    std::string entry;
+    std::string message;
+    std::optional<std::string> ontology, partOf;
+    std::optional<std::vector<std::string>> tags;
+    std::optional<int64_t> expectVersion;
+    // Mask versions only:
+    std::string source;                    ///< the source the mask was made from
+    nlohmann::json recipe;                 ///< the canonical recipe
+    std::vector<VersionRef> dependencies;  ///< entries the recipe uses, at pinned versions
 };
 
 class Atlas {
@@ -61,12 +81,55 @@ public:
     SourceRecord source(const std::string& name) const;
     /// The event log, oldest first.
     std::vector<EventRecord> events() const;
+    /// The newest event's id (0 for none).
+    int64_t lastEventId() const;
+
+    // Entries (store/atlas_entries.cpp). Every commit appends one version in one transaction,
+    // with its event; the mask's blob is written before, and adopted inside, that transaction.
+
+    /// Records a mask version: writes the mask as a sparse OpenVDB grid blob (in the source's
+    /// index space), its content hash and statistics. The mask must be on the source's grid.
+    /// Throws InputError (metadata that breaks schema/entry.schema.json, a mask on another grid),
+    /// NotFoundError (unknown source, dependency or part-of parent), ConflictError.
+    VersionRecord commitMask(const CommitRequest& request, const Mask& mask);
+    /// Records a group version: a part-of node without a mask.
+    VersionRecord commitGroup(const CommitRequest& request);
+    /// Deletes an entry by appending a tombstone version; earlier versions stay.
+    VersionRecord removeEntry(const CommitRequest& request);
+    /// One version with its recipe (ref.version 0: the newest). NotFoundError listing what exists.
+    VersionRecord version(const VersionRef& ref) const;
+    /// All versions of an entry, oldest first (without recipes).
+    std::vector<VersionRecord> history(const std::string& entry) const;
+    /// All versions of all entries in commit order (without recipes).
+    std::vector<VersionRecord> allVersions() const;
+    /// Loads a mask version's mask on its source's grid (geometry included). Throws
+    /// VerificationError when the blob is missing, damaged or does not hash to the recorded mask.
+    Mask loadMask(const VersionRecord& version) const;
+
+    // Queries (store/entry_query.cpp).
+
+    /// The newest version of each matching entry, by name (without recipes).
+    std::vector<VersionRecord> query(const EntryQuery& query) const;
+    /// An event id (digits) or a UTC time (YYYY-MM-DD[THH:MM[:SS[.fff]]][Z]) as the id of the last
+    /// event at or before it (0 when the atlas is younger). UsageError for anything else.
+    int64_t resolveAsOf(const std::string& text) const;
+
+    // Integrity (store/verify.cpp).
+
+    /// Checks everything; never throws for damage it can describe (it lands in problems).
+    VerifyReport verify() const;
+    /// Removes unreferenced blobs and abandoned temp files, holding the write lock so that no
+    /// commit adopts a blob meanwhile.
+    GcReport gc();
 
 private:
     Atlas(std::filesystem::path dir, std::unique_ptr<Database> db);
     int64_t appendEvent(const std::string& kind, const std::string& subject,
                         const nlohmann::json& payload);
     SourceRecord readSource(int64_t id) const;
+    void migrate();
+    VersionRecord appendVersion(const CommitRequest& request, VersionKind kind, const Mask* mask);
+    std::optional<VersionRecord> newestVersion(const std::string& entry) const;
 
     std::filesystem::path mDir;
     std::unique_ptr<Database> mDb;

@@ -1,6 +1,7 @@
 #include "store/blob_store.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -26,12 +27,37 @@ void syncPath(const fs::path& path, bool directory) {
 
 BlobStore::BlobStore(fs::path objectsDir) : mDir(std::move(objectsDir)) {}
 
-fs::path BlobStore::tempPath(const std::string& suffix) const {
+TempBlob::TempBlob(TempBlob&& other) noexcept
+    : mPath(std::move(other.mPath)), mFd(other.mFd), mAdopted(other.mAdopted) {
+    other.mFd = -1;
+    other.mAdopted = true;
+}
+
+TempBlob::~TempBlob() {
+    if (!mAdopted) {
+        std::error_code ec;
+        fs::remove(mPath, ec);
+    }
+    if (mFd >= 0) ::close(mFd);  // releases the flock
+}
+
+TempBlob BlobStore::newTemp(const std::string& suffix) const {
     static std::atomic<uint64_t> counter{0};
     const auto now = std::chrono::steady_clock::now().time_since_epoch().count();
-    return mDir / "tmp" /
-           ("blob-" + std::to_string(::getpid()) + "-" + std::to_string(now) + "-" +
-            std::to_string(counter.fetch_add(1)) + suffix);
+    const fs::path path = mDir / "tmp" /
+                          ("blob-" + std::to_string(::getpid()) + "-" + std::to_string(now) + "-" +
+                           std::to_string(counter.fetch_add(1)) + suffix);
+    std::error_code ec;
+    fs::create_directories(path.parent_path(), ec);
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd < 0) throw IoError("cannot create " + path.string() + ": " + std::strerror(errno));
+    if (::flock(fd, LOCK_SH) != 0) {
+        const int err = errno;
+        ::close(fd);
+        fs::remove(path, ec);
+        throw IoError("cannot lock " + path.string() + ": " + std::strerror(err));
+    }
+    return TempBlob(path, fd);
 }
 
 fs::path BlobStore::pathOf(const std::string& hash) const {
@@ -41,23 +67,55 @@ fs::path BlobStore::pathOf(const std::string& hash) const {
 
 bool BlobStore::contains(const std::string& hash) const { return fs::exists(pathOf(hash)); }
 
-BlobStore::Adopted BlobStore::adopt(const fs::path& tempFile) const {
+BlobStore::Adopted BlobStore::adopt(TempBlob& temp) const {
+    const fs::path& tempFile = temp.path();
     Adopted a;
     a.hash = hashFile(tempFile);
     const fs::path target = pathOf(a.hash);
     std::error_code ec;
-    if (fs::exists(target)) {
-        fs::remove(tempFile, ec);
-        return a;
-    }
+    if (fs::exists(target)) return a;  // the TempBlob removes the duplicate
     syncPath(tempFile, false);
     fs::create_directories(target.parent_path(), ec);
     if (ec) throw IoError("cannot create " + target.parent_path().string() + ": " + ec.message());
     if (::rename(tempFile.c_str(), target.c_str()) != 0)
         throw IoError("cannot move blob into " + target.string() + ": " + std::strerror(errno));
+    temp.mAdopted = true;
     syncPath(target.parent_path(), true);
     a.created = true;
     return a;
+}
+
+std::vector<std::string> BlobStore::list(std::vector<std::string>* strays) const {
+    std::vector<std::string> out;
+    std::error_code ec;
+    for (const auto& sub : fs::directory_iterator(mDir, ec)) {
+        const std::string name = sub.path().filename().string();
+        if (name == "tmp") continue;
+        if (!sub.is_directory() || name.size() != 2) {
+            if (strays) strays->push_back(sub.path().string());
+            continue;
+        }
+        for (const auto& f : fs::directory_iterator(sub.path(), ec)) {
+            const std::string hash = f.path().filename().string();
+            if (f.is_regular_file() && hash.size() == 64 && hash.compare(0, 2, name) == 0)
+                out.push_back(hash);
+            else if (strays)
+                strays->push_back(f.path().string());
+        }
+    }
+    return out;
+}
+
+std::vector<fs::path> BlobStore::abandonedTemps() const {
+    std::vector<fs::path> out;
+    std::error_code ec;
+    for (const auto& f : fs::directory_iterator(mDir / "tmp", ec)) {
+        const int fd = ::open(f.path().c_str(), O_RDONLY | O_CLOEXEC);
+        if (fd < 0) continue;
+        if (::flock(fd, LOCK_EX | LOCK_NB) == 0) out.push_back(f.path());
+        ::close(fd);
+    }
+    return out;
 }
 
 void BlobStore::remove(const std::string& hash) const {

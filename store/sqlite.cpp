@@ -116,6 +116,16 @@ Transaction::~Transaction() {
     }
 }
 
+ReadTransaction::ReadTransaction(Database& db) : mDb(db) { mDb.exec("BEGIN DEFERRED"); }
+
+ReadTransaction::~ReadTransaction() {
+    try {
+        mDb.exec("COMMIT");
+    } catch (...) {
+        // Ending a read-only transaction cannot lose anything.
+    }
+}
+
 void Transaction::commit() {
     mDb.exec("COMMIT");
     mDone = true;

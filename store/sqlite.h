@@ -76,4 +76,15 @@ private:
     bool mDone = false;
 };
 
+/// A read snapshot: BEGIN (deferred) on construction, so every query until destruction sees the
+/// catalog as of its first read, however many commits land meanwhile (WAL readers never block).
+class ReadTransaction {
+public:
+    explicit ReadTransaction(Database& db);
+    ~ReadTransaction();
+
+private:
+    Database& mDb;
+};
+
 }  // namespace cryoatlas::store

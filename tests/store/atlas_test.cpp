@@ -6,6 +6,7 @@
 
 #include "atlas/core/error.h"
 #include "atlas/core/hash.h"
+#include "schema/catalog_schema.h"
 #include "store/atlas.h"
 #include "support/test_support.h"
 
@@ -45,7 +46,7 @@ TEST(Atlas, CreateOpenAndSchemaVersion) {
     EXPECT_TRUE(fs::exists(a / "atlas.db"));
     EXPECT_TRUE(fs::is_directory(a / "objects"));
     const Atlas atlas = Atlas::open(a);
-    EXPECT_EQ(atlas.schemaVersion(), 1);
+    EXPECT_EQ(atlas.schemaVersion(), schema::kCatalogVersion);
     EXPECT_TRUE(atlas.sources().empty());
     ASSERT_EQ(atlas.events().size(), 1u);
     EXPECT_EQ(atlas.events()[0].kind, "init");
