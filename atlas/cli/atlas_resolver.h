@@ -1,7 +1,9 @@
 // The CLI's RecipeResolver: sources come from the atlas (checked against the recipe's pinned
-// content hash and loaded once), entries from its committed versions.
+// content hash and loaded once), entries from their committed masks, or, during a replay, from
+// the masks that the replay recomputed.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <string>
 
@@ -12,13 +14,24 @@ namespace cryoatlas::cli {
 
 class AtlasResolver : public segment::RecipeResolver {
 public:
-    explicit AtlasResolver(const store::Atlas& atlas) : mAtlas(atlas) {}
+    using EntryMasks = std::function<Mask(const segment::EntryRef&)>;
+    /// `entries` overrides where entry masks come from (replay); by default, the stored masks.
+    /// With `rehashSources`, each source's voxels are hashed again after loading and compared
+    /// with the catalog, so a replay also proves the raw data unchanged.
+    explicit AtlasResolver(const store::Atlas& atlas, EntryMasks entries = {},
+                           bool rehashSources = false)
+        : mAtlas(atlas), mEntries(std::move(entries)), mRehash(rehashSources) {}
     const AnyVolume& source(const segment::SourceRef& ref) override;
     Mask entryMask(const segment::EntryRef& ref) override;
 
 private:
     const store::Atlas& mAtlas;
+    EntryMasks mEntries;
+    bool mRehash = false;
     std::map<std::string, AnyVolume> mSources;
 };
+
+/// The entries a recipe uses (its "inside" region and logical operations), each once, in order.
+std::vector<store::VersionRef> recipeDependencies(const segment::Recipe& recipe);
 
 }  // namespace cryoatlas::cli

@@ -47,5 +47,15 @@ void addDemoCommand(CLI::App& app, Context& ctx);
 void addSampleCommand(CLI::App& app, Context& ctx);
 void addFitCommand(CLI::App& app, Context& ctx);
 void addSegmentCommand(CLI::App& app, Context& ctx);
+void addCommitCommand(CLI::App& app, Context& ctx);
+void addGroupCommand(CLI::App& app, Context& ctx);
+void addRemoveCommand(CLI::App& app, Context& ctx);
+void addLogCommand(CLI::App& app, Context& ctx);
+void addShowCommand(CLI::App& app, Context& ctx);
+void addDiffCommand(CLI::App& app, Context& ctx);
+void addLsCommand(CLI::App& app, Context& ctx);
+void addReplayCommand(CLI::App& app, Context& ctx);
+void addVerifyCommand(CLI::App& app, Context& ctx);
+void addGcCommand(CLI::App& app, Context& ctx);
 
 }  // namespace cryoatlas::cli

@@ -1,6 +1,7 @@
 // The cryoatlas executable: parses the command line with CLI11, runs one sub-command, and turns
 // every failure into one line "cryoatlas: error: ..." with the exit status of the contract:
-// 1 for bad input or a failed operation, 2 for usage errors, 3 for a failed verification.
+// 1 for bad input or a failed operation, 2 for usage errors, 3 for a failed verification, 4 for
+// a conflict with another writer (retry after looking at what they committed).
 #include <iostream>
 
 #include <CLI/CLI.hpp>
@@ -25,6 +26,16 @@ int main(int argc, char** argv) {
     cli::addSampleCommand(app, ctx);
     cli::addFitCommand(app, ctx);
     cli::addSegmentCommand(app, ctx);
+    cli::addCommitCommand(app, ctx);
+    cli::addGroupCommand(app, ctx);
+    cli::addRemoveCommand(app, ctx);
+    cli::addLogCommand(app, ctx);
+    cli::addShowCommand(app, ctx);
+    cli::addDiffCommand(app, ctx);
+    cli::addLsCommand(app, ctx);
+    cli::addReplayCommand(app, ctx);
+    cli::addVerifyCommand(app, ctx);
+    cli::addGcCommand(app, ctx);
     cli::addDemoCommand(app, ctx);
 
     log::setSink([&ctx](log::Level level, const std::string& m) {
@@ -53,6 +64,8 @@ int main(int argc, char** argv) {
         return fail(2, e.what());
     } catch (const VerificationError& e) {
         return fail(3, e.what());
+    } catch (const ConflictError& e) {
+        return fail(4, e.what());
     } catch (const std::bad_alloc&) {
         return fail(1, "out of memory");
     } catch (const std::exception& e) {

@@ -1,0 +1,89 @@
+// Recording entry versions: commit (a mask from a recipe), group (a part-of node) and rm (a
+// tombstone).
+// cryoatlas commit ATLAS --recipe R.json --name NAME [--ontology ID] [--parent NAME] [--tag T...]
+//                  [-m MSG] [--expect-version V]
+// Runs the recipe against the atlas's sources (and the entries it uses, at their pinned
+// versions), then records the mask as a new immutable version of NAME. The recipe is stored with
+// the ellipsoids its outlines gave, so a replay checks the fit as well as the mask.
+#include <chrono>
+
+#include "atlas/cli/atlas_resolver.h"
+#include "atlas/cli/context.h"
+#include "atlas/cli/entry_options.h"
+#include "atlas/cli/entry_text.h"
+#include "segment/recipe.h"
+
+namespace cryoatlas::cli {
+
+namespace {
+
+struct CommitOptions : EntryOptions {
+    std::string recipe;
+};
+
+void run(const CommitOptions& o, Context& ctx) {
+    ctx.applyThreads();
+    segment::Recipe recipe = segment::readRecipe(o.recipe);
+    store::Atlas atlas = store::Atlas::open(o.atlas);
+    AtlasResolver resolver(atlas);
+    const auto t0 = std::chrono::steady_clock::now();
+    const segment::RecipeResult r = segment::runRecipe(recipe, resolver);
+    for (size_t i = 0; i < recipe.classes.size() && i < r.ellipsoids.ellipsoids.size(); ++i)
+        recipe.classes[i].recorded = r.ellipsoids.ellipsoids[i];
+
+    store::CommitRequest rq = o.request();
+    rq.source = recipe.source.name;
+    rq.recipe = segment::toJson(recipe);
+    rq.dependencies = recipeDependencies(recipe);
+    const store::VersionRecord v = atlas.commitMask(rq, r.mask);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    char tail[96];
+    std::snprintf(tail, sizeof tail, "\n  hash %s, %.0f ms", v.maskHash.substr(0, 16).c_str(),
+                  seconds * 1e3);
+    nlohmann::json doc = store::versionToJson(v);
+    doc.erase("recipe");
+    doc["seconds"] = seconds;
+    ctx.result(doc, "committed " + versionLine(v) + tail);
+}
+
+}  // namespace
+
+void addCommitCommand(CLI::App& app, Context& ctx) {
+    auto o = std::make_shared<CommitOptions>();
+    auto* cmd = app.add_subcommand("commit", "run a recipe and record its mask as a new version");
+    cmd->add_option("--recipe", o->recipe, "recipe JSON (schema/recipe.schema.json)")->required();
+    addEntryOptions(*cmd, *o, true, false);
+    addCommonOptions(*cmd, ctx, true);
+    cmd->callback([o, &ctx] { run(*o, ctx); });
+}
+
+void addGroupCommand(CLI::App& app, Context& ctx) {
+    auto o = std::make_shared<EntryOptions>();
+    auto* cmd = app.add_subcommand(
+        "group", "record a part-of node without a mask, such as digestive-system");
+    addEntryOptions(*cmd, *o, true, true);
+    addCommonOptions(*cmd, ctx, false);
+    cmd->callback([o, &ctx] {
+        store::Atlas atlas = store::Atlas::open(o->atlas);
+        const store::VersionRecord v = atlas.commitGroup(o->request());
+        ctx.result(store::versionToJson(v), "recorded " + versionLine(v));
+    });
+}
+
+void addRemoveCommand(CLI::App& app, Context& ctx) {
+    auto o = std::make_shared<EntryOptions>();
+    auto* cmd = app.add_subcommand(
+        "rm", "delete an entry: record a tombstone version (its history stays)");
+    addEntryOptions(*cmd, *o, false, true);
+    addCommonOptions(*cmd, ctx, false);
+    cmd->callback([o, &ctx] {
+        store::Atlas atlas = store::Atlas::open(o->atlas);
+        const store::VersionRecord v = atlas.removeEntry(o->request());
+        ctx.result(store::versionToJson(v), "deleted " + o->name + " (tombstone " + v.ref() +
+                                                "); 'cryoatlas log' still shows its history");
+    });
+}
+
+}  // namespace cryoatlas::cli
