@@ -5,6 +5,7 @@ cryoatlas_module(core
     json_schema.cpp
     log.cpp
     mask.cpp
+    mask_grid.cpp
     mask_stats.cpp
     parallel.cpp
     progress.cpp
@@ -13,5 +14,5 @@ cryoatlas_module(core
     voxel.cpp
 )
 target_link_libraries(cryoatlas_core
-    PUBLIC glm::glm TBB::tbb nlohmann_json::nlohmann_json
-    PRIVATE OpenSSL::Crypto)
+    PUBLIC glm::glm TBB::tbb nlohmann_json::nlohmann_json OpenVDB::openvdb
+    PRIVATE OpenSSL::Crypto ZLIB::ZLIB)
