@@ -2,8 +2,6 @@
 
 #include <fnmatch.h>
 
-#include <OpenImageIO/imageio.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +11,7 @@
 #include "atlas/core/error.h"
 #include "atlas/core/parallel.h"
 #include "atlas/core/text.h"
+#include "ingest/image_file.h"
 #include "ingest/natural_sort.h"
 
 namespace cryoatlas::ingest {
@@ -56,23 +55,18 @@ std::string describe(const SliceSpec& s) {
            std::to_string(s.channels) + " channel(s), " + (s.sixteenBit ? "16" : "8") + " bit";
 }
 
-SliceSpec openSpec(OIIO::ImageInput& in, const fs::path& file) {
-    const OIIO::ImageSpec& spec = in.spec();
+SliceSpec openSpec(const ImageFileReader& in, const fs::path& file) {
+    const ImageFileSpec& spec = in.spec();
     SliceSpec s;
     s.width = spec.width;
     s.height = spec.height;
-    s.channels = spec.nchannels >= 3 ? 3 : 1;  // drop alpha; grey+alpha is grey
+    s.channels = spec.channels >= 3 ? 3 : 1;  // drop alpha; grey+alpha is grey
     if (spec.depth > 1)
         throw InputError("slice " + file.string() + " is itself a 3-D image; give 2-D slices");
-    const OIIO::TypeDesc f = spec.format;
-    if (f == OIIO::TypeDesc::UINT8 || f == OIIO::TypeDesc::INT8) {
-        s.sixteenBit = false;
-    } else if (f == OIIO::TypeDesc::UINT16 || f == OIIO::TypeDesc::INT16) {
-        s.sixteenBit = true;
-    } else {
-        throw InputError("slice " + file.string() + " has pixel type " + std::string(f.c_str()) +
+    if (spec.bits == 0)
+        throw InputError("slice " + file.string() + " has pixel type " + spec.typeName +
                          " (valid: 8- or 16-bit integer)");
-    }
+    s.sixteenBit = spec.bits == 16;
     if (s.width <= 0 || s.height <= 0)
         throw InputError("slice " + file.string() + " has no pixels");
     return s;
@@ -96,24 +90,9 @@ void requireCompletePng(const fs::path& file) {
         throw InputError("slice " + file.string() + " is truncated (no PNG end chunk)");
 }
 
-std::unique_ptr<OIIO::ImageInput> openSlice(const fs::path& file) {
+std::unique_ptr<ImageFileReader> openSlice(const fs::path& file) {
     requireCompletePng(file);
-    auto in = OIIO::ImageInput::open(file.string());
-    if (!in) {
-        std::string msg = OIIO::geterror();
-        if (msg.empty()) msg = "unreadable image";
-        throw InputError("cannot read slice " + file.string() + ": " + msg);
-    }
-    return in;
-}
-
-void readInto(OIIO::ImageInput& in, const fs::path& file, const SliceSpec& s, OIIO::TypeDesc type,
-              void* dst) {
-    if (!in.read_image(0, 0, 0, s.channels, type, dst)) {
-        std::string msg = in.geterror();
-        if (msg.empty()) msg = "decoding failed";
-        throw InputError("cannot read slice " + file.string() + ": " + msg);
-    }
+    return std::make_unique<ImageFileReader>(file);
 }
 
 }  // namespace
@@ -180,20 +159,17 @@ AnyVolume readSliceStack(const std::vector<fs::path>& files, Progress& progress,
                                  describe(first) + "; every slice must match the first");
             if constexpr (std::is_same_v<T, Rgb8>) {
                 if (!s.sixteenBit) {
-                    readInto(*in, file, s, OIIO::TypeDesc::UINT8, vol.slice(z));
+                    in->read(s.channels, 8, vol.slice(z));
                 } else {
                     // 16-bit colour: round to 8 bits (Rgb8 is the colour voxel type).
                     std::vector<uint16_t> wide(size_t(pixels) * 3);
-                    readInto(*in, file, s, OIIO::TypeDesc::UINT16, wide.data());
+                    in->read(s.channels, 16, wide.data());
                     uint8_t* dst = reinterpret_cast<uint8_t*>(vol.slice(z));
                     for (size_t i = 0; i < wide.size(); ++i)
                         dst[i] = uint8_t((uint32_t(wide[i]) * 255 + 32767) / 65535);
                 }
             } else {
-                readInto(*in, file, s,
-                            std::is_same_v<T, uint16_t> ? OIIO::TypeDesc::UINT16
-                                                        : OIIO::TypeDesc::UINT8,
-                            vol.slice(z));
+                in->read(s.channels, std::is_same_v<T, uint16_t> ? 16 : 8, vol.slice(z));
             }
             progress.advance();
         }, threaded);
@@ -208,13 +184,9 @@ void writeSliceImage(const AnyVolume& volume, int64_t z, const fs::path& path, d
     if (z < 0 || z >= d[2])
         throw UsageError("slice z = " + std::to_string(z) + " is outside [0, " +
                          std::to_string(d[2] - 1) + "]");
-    auto out = OIIO::ImageOutput::create(path.string());
-    if (!out) throw UsageError("cannot write " + path.string() + ": unknown image format");
     std::visit([&](const auto& vol) {
         using T = typename std::decay_t<decltype(vol)>::value_type;
         constexpr int channels = std::is_same_v<T, Rgb8> ? 3 : 1;
-        OIIO::ImageSpec spec{int(d[0]), int(d[1]), channels, OIIO::TypeDesc::UINT8};
-        spec.attribute("png:compressionLevel", 6);
         std::vector<uint8_t> scaled;
         const void* pixels = vol.slice(z);
         if constexpr (std::is_same_v<T, float> || std::is_same_v<T, uint16_t>) {
@@ -240,9 +212,7 @@ void writeSliceImage(const AnyVolume& volume, int64_t z, const fs::path& path, d
             }
             pixels = scaled.data();
         }
-        if (!out->open(path.string(), spec) || !out->write_image(OIIO::TypeDesc::UINT8, pixels) ||
-            !out->close())
-            throw IoError("cannot write " + path.string() + ": " + out->geterror());
+        writeImageFile(path, int(d[0]), int(d[1]), channels, 8, pixels);
     }, volume);
 }
 
@@ -256,8 +226,7 @@ void writeSliceStack(const AnyVolume& volume, const fs::path& dir, const std::st
     std::visit([&](const auto& vol) {
         using T = typename std::decay_t<decltype(vol)>::value_type;
         const int channels = std::is_same_v<T, Rgb8> ? 3 : 1;
-        const OIIO::TypeDesc type = std::is_same_v<T, uint16_t> ? OIIO::TypeDesc::UINT16
-                                                               : OIIO::TypeDesc::UINT8;
+        const int bits = std::is_same_v<T, uint16_t> ? 16 : 8;
         if constexpr (std::is_same_v<T, float>) {
             throw UsageError("writeSliceStack: float volumes have no lossless PNG form");
         } else {
@@ -265,13 +234,8 @@ void writeSliceStack(const AnyVolume& volume, const fs::path& dir, const std::st
                 char name[32];
                 std::snprintf(name, sizeof name, "%04lld.png", static_cast<long long>(z));
                 const fs::path file = dir / (prefix + name);
-                auto out = OIIO::ImageOutput::create(file.string());
-                if (!out) throw IoError("cannot write " + file.string());
-                OIIO::ImageSpec spec{int(d[0]), int(d[1]), channels, type};
-                spec.attribute("png:compressionLevel", std::clamp(compression, 0, 9));
-                if (!out->open(file.string(), spec) || !out->write_image(type, vol.slice(z)) ||
-                    !out->close())
-                    throw IoError("cannot write " + file.string() + ": " + out->geterror());
+                writeImageFile(file, int(d[0]), int(d[1]), channels, bits, vol.slice(z),
+                               std::clamp(compression, 0, 9));
                 progress.advance();
             }, threaded);
         }

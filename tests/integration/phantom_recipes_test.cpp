@@ -91,7 +91,9 @@ TEST(PhantomRecipes, RecoverEveryObjectWithDiceAtLeast095) {
                     r.object.c_str(), d, static_cast<long long>(o.a), static_cast<long long>(o.b),
                     static_cast<long long>(o.b - o.inter), static_cast<long long>(o.a - o.inter),
                     static_cast<long long>(res.componentCount), thin[r.object] ? "  [thin]" : "");
-        if (!thin[r.object]) EXPECT_GE(d, 0.95) << r.object;  // thin ones are reported only
+        if (!thin[r.object]) {
+            EXPECT_GE(d, 0.95) << r.object;  // thin ones are reported only
+        }
     }
 }
 

@@ -1,0 +1,92 @@
+#include "ingest/image_file.h"
+
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <mutex>
+#include <vector>
+
+#include "atlas/core/error.h"
+#include "ingest/imageio/image_plugin_api.h"
+
+namespace cryoatlas::ingest {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kPluginName = "libcryoatlas_imageio.so";
+
+const CryoatlasImageApi& api() {
+    static const CryoatlasImageApi* loaded = nullptr;
+    static std::string failure;
+    static std::once_flag once;
+    std::call_once(once, [] {
+        std::vector<fs::path> dirs;
+        if (const char* env = std::getenv("CRYOATLAS_PLUGIN_DIR"); env && *env) dirs.push_back(env);
+        std::error_code ec;
+        const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+        if (!ec) dirs.push_back(self.parent_path());
+        dirs.push_back(CRYOATLAS_PLUGIN_BUILD_DIR);
+        std::string tried;
+        for (const fs::path& d : dirs) {
+            const fs::path p = d / kPluginName;
+            tried += (tried.empty() ? "" : ", ") + d.string();
+            if (!fs::exists(p)) continue;
+            void* lib = ::dlopen(p.c_str(), RTLD_NOW | RTLD_LOCAL);
+            if (!lib) {
+                failure = std::string("cannot load ") + p.string() + ": " + ::dlerror();
+                return;
+            }
+            auto entry = reinterpret_cast<CryoatlasImageApiEntry>(::dlsym(lib, "cryoatlas_image_api"));
+            const CryoatlasImageApi* a = entry ? entry() : nullptr;
+            if (!a || a->version != kCryoatlasImageApiVersion) {
+                failure = p.string() + " is not a compatible cryoatlas image plugin";
+                return;
+            }
+            loaded = a;
+            return;
+        }
+        failure = std::string("the image plugin ") + kPluginName + " was not found (looked in " +
+                  tried + "; set CRYOATLAS_PLUGIN_DIR)";
+    });
+    if (!loaded) throw IoError(failure);
+    return *loaded;
+}
+
+}  // namespace
+
+ImageFileReader::ImageFileReader(const fs::path& file) : mFile(file) {
+    CryoatlasImageSpec s{};
+    char err[512] = {};
+    mHandle = api().open(file.c_str(), &s, err, sizeof err);
+    if (!mHandle) throw InputError("cannot read image " + file.string() + ": " + err);
+    mSpec.width = s.width;
+    mSpec.height = s.height;
+    mSpec.depth = s.depth;
+    mSpec.channels = s.channels;
+    mSpec.bits = s.bits;
+    mSpec.typeName = s.typeName;
+}
+
+ImageFileReader::~ImageFileReader() {
+    if (mHandle) api().close(mHandle);
+}
+
+void ImageFileReader::read(int channels, int bits, void* dst) {
+    char err[512] = {};
+    if (api().read(mHandle, channels, bits, dst, err, sizeof err) != 0)
+        throw InputError("cannot read image " + mFile.string() + ": " + err);
+}
+
+void writeImageFile(const fs::path& file, int width, int height, int channels, int bits,
+                    const void* pixels, int compression) {
+    char err[512] = {};
+    const int rc = api().write(file.c_str(), width, height, channels, bits, pixels, compression, err,
+                               sizeof err);
+    if (rc == 1) throw UsageError("cannot write " + file.string() + ": unknown image format");
+    if (rc != 0) throw IoError("cannot write " + file.string() + ": " + err);
+}
+
+}  // namespace cryoatlas::ingest

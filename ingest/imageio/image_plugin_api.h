@@ -1,0 +1,33 @@
+// The C interface between ingest/image_file.cpp and the OpenImageIO plugin: plain functions and
+// C types only, so the plugin shares no C++ ABI, allocator or exception with its host. Errors come
+// back as a non-zero status and a message written into the caller's buffer.
+#pragma once
+
+#include <stddef.h>
+
+extern "C" {
+
+enum { kCryoatlasImageApiVersion = 1 };
+
+struct CryoatlasImageSpec {
+    int width, height, depth, channels;
+    int bits;             /* 8 or 16 for integer pixels, else 0 */
+    char typeName[32];
+};
+
+struct CryoatlasImageApi {
+    int version;
+    /* Returns a handle, or null with the reason in err. */
+    void* (*open)(const char* path, CryoatlasImageSpec* spec, char* err, size_t errSize);
+    /* 0 on success. */
+    int (*read)(void* handle, int channels, int bits, void* dst, char* err, size_t errSize);
+    void (*close)(void* handle);
+    /* 0 on success, 1 for an unknown format, 2 for a failed write. */
+    int (*write)(const char* path, int width, int height, int channels, int bits,
+                 const void* pixels, int compression, char* err, size_t errSize);
+};
+
+/* The one symbol the plugin exports. */
+const CryoatlasImageApi* cryoatlas_image_api(void);
+typedef const CryoatlasImageApi* (*CryoatlasImageApiEntry)(void);
+}
