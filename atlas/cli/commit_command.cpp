@@ -5,9 +5,7 @@
 // Runs the recipe against the atlas's sources (and the entries it uses, at their pinned
 // versions), then records the mask as a new immutable version of NAME. The recipe is stored with
 // the ellipsoids its outlines gave, so a replay checks the fit as well as the mask.
-#include <chrono>
-
-#include "atlas/cli/atlas_resolver.h"
+#include "atlas/cli/commit_run.h"
 #include "atlas/cli/context.h"
 #include "atlas/cli/entry_options.h"
 #include "atlas/cli/entry_text.h"
@@ -23,21 +21,11 @@ struct CommitOptions : EntryOptions {
 
 void run(const CommitOptions& o, Context& ctx) {
     ctx.applyThreads();
-    segment::Recipe recipe = segment::readRecipe(o.recipe);
+    const segment::Recipe recipe = segment::readRecipe(o.recipe);
     store::Atlas atlas = store::Atlas::open(o.atlas);
-    AtlasResolver resolver(atlas);
-    const auto t0 = std::chrono::steady_clock::now();
-    const segment::RecipeResult r = segment::runRecipe(recipe, resolver);
-    for (size_t i = 0; i < recipe.classes.size() && i < r.ellipsoids.ellipsoids.size(); ++i)
-        recipe.classes[i].recorded = r.ellipsoids.ellipsoids[i];
-
-    store::CommitRequest rq = o.request();
-    rq.source = recipe.source.name;
-    rq.recipe = segment::toJson(recipe);
-    rq.dependencies = recipeDependencies(recipe);
-    const store::VersionRecord v = atlas.commitMask(rq, r.mask);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const CommitOutcome c = commitRecipe(atlas, recipe, o.request());
+    const store::VersionRecord& v = c.version;
+    const double seconds = c.seconds;
 
     char tail[96];
     std::snprintf(tail, sizeof tail, "\n  hash %s, %.0f ms", v.maskHash.substr(0, 16).c_str(),

@@ -1,13 +1,17 @@
 // cryoatlas demo OUT: the main job on built-in data. Generates the phantom into OUT/phantom,
 // builds the atlas OUT/atlas from its slice stacks exactly as a curator would (ingest the RGB and
-// CT stacks from disk, register the CT to the RGB from landmarks), and writes a few slice images
-// to OUT/images. Later issues grow it into segmentation, replay and a rendered gallery.
+// CT stacks from disk, register the CT to the RGB from landmarks, commit the example recipes as
+// entries under a part-of hierarchy), replays every entry from the raw data, verifies the atlas,
+// and writes a few slice images to OUT/images. The rendered gallery comes with the renderer.
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 
+#include "atlas/cli/commit_run.h"
 #include "atlas/cli/context.h"
+#include "atlas/cli/demo_recipes.h"
 #include "atlas/cli/phantom_run.h"
+#include "atlas/cli/replay_run.h"
 #include "atlas/cli/register_run.h"
 #include "atlas/cli/source_io.h"
 #include "atlas/core/error.h"
@@ -43,29 +47,114 @@ store::SourceRecord ingestStack(store::Atlas& atlas, Context& ctx, const fs::pat
                         {"generator", "cryoatlas phantom"}});
 }
 
+/// Where each example entry sits in the demo's part-of hierarchy, with its tags and, where the
+/// Foundational Model of Anatomy has one, its FMA id.
+struct DemoEntry {
+    const char* name;
+    const char* partOf;
+    const char* ontology;
+    std::vector<std::string> tags;
+};
+
+const std::vector<DemoEntry>& demoEntries() {
+    static const std::vector<DemoEntry> entries = {
+        {"aorta", "cardiovascular-system", "FMA:3734", {"vessel"}},
+        {"fat", "", "", {"tissue"}},
+        {"heart", "cardiovascular-system", "FMA:7088", {"organ"}},
+        {"heart_ventricle", "heart", "", {"cavity"}},
+        {"kidney_left", "urinary-system", "FMA:7205", {"organ", "paired"}},
+        {"kidney_left_medulla", "kidney_left", "", {}},
+        {"kidney_right", "urinary-system", "FMA:7204", {"organ", "paired"}},
+        {"liver", "digestive-system", "FMA:7197", {"organ"}},
+        {"muscle_back_left", "musculoskeletal-system", "", {"muscle", "paired"}},
+        {"muscle_back_right", "musculoskeletal-system", "", {"muscle", "paired"}},
+        {"skin", "", "FMA:7163", {"tissue"}},
+        {"stomach", "digestive-system", "FMA:7148", {"organ"}},
+        {"stomach_contents", "stomach", "", {}},
+        {"vertebra", "musculoskeletal-system", "", {"bone"}},
+        {"vertebra_marrow", "vertebra", "", {"bone"}},
+    };
+    return entries;
+}
+
+/// Commits the groups and the example recipes; returns the number of masks committed, or 0 when
+/// the phantom is not the default one the recipes were made for.
+int64_t commitExamples(store::Atlas& atlas, Context& ctx) {
+    const std::string rgbHash = atlas.source("rgb").contentHash;
+    std::vector<std::pair<std::string, segment::Recipe>> recipes;
+    for (const EmbeddedRecipe& r : demoRecipes())
+        recipes.emplace_back(std::string(r.name),
+                             segment::recipeFromJson(nlohmann::json::parse(r.json),
+                                                     "examples/phantom/" + std::string(r.name) +
+                                                         ".recipe.json"));
+    if (recipes.empty() || recipes.front().second.source.hash != rgbHash) {
+        ctx.info("  skipped: the example recipes are made for the default phantom (seed 1, "
+                 "192x192x128)");
+        return 0;
+    }
+    int64_t n = 0;
+    for (const char* g : {"cardiovascular-system", "digestive-system", "musculoskeletal-system",
+                          "urinary-system"}) {
+        store::CommitRequest rq;
+        rq.entry = g;
+        rq.message = "part-of group of the demo";
+        atlas.commitGroup(rq);
+    }
+    for (auto& [name, recipe] : recipes) {
+        store::CommitRequest rq;
+        rq.entry = name;
+        rq.message = "example recipe examples/phantom/" + name + ".recipe.json";
+        for (const DemoEntry& e : demoEntries())
+            if (e.name == name) {
+                if (*e.partOf) rq.partOf = e.partOf;
+                if (*e.ontology) rq.ontology = e.ontology;
+                rq.tags = e.tags;
+            }
+        const CommitOutcome c = commitRecipe(atlas, std::move(recipe), rq);
+        ctx.info("  committed " + c.version.ref() + " (" + std::to_string(c.version.stats.voxels) +
+                 " voxels)");
+        ++n;
+    }
+    return n;
+}
+
 void run(DemoOptions& o, Context& ctx) {
     ctx.applyThreads();
     const auto t0 = std::chrono::steady_clock::now();
     const fs::path out(o.out);
 
     o.phantom.out = (out / "phantom").string();
-    ctx.info("[1/4] generating the phantom in " + o.phantom.out);
+    ctx.info("[1/7] generating the phantom in " + o.phantom.out);
     const PhantomRunResult ph = runPhantom(o.phantom, ctx);
     ctx.info("  " + ph.text.substr(0, ph.text.find('\n')));
 
-    ctx.info("[2/4] creating the atlas and ingesting the RGB and CT slice stacks");
+    ctx.info("[2/7] creating the atlas and ingesting the RGB and CT slice stacks");
     store::Atlas atlas = store::Atlas::create(out / "atlas");
     const auto rgb = ingestStack(atlas, ctx, out / "phantom" / "rgb", "rgb", "rgb",
                                  ph.description.at("rgb"));
     const auto ct = ingestStack(atlas, ctx, out / "phantom" / "ct", "ct", "ct",
                                 ph.description.at("ct"));
 
-    ctx.info("[3/4] registering the CT to the RGB from landmarks");
+    ctx.info("[3/7] registering the CT to the RGB from landmarks");
     const RegisterOutcome reg =
         registerWithLandmarks(atlas, ct.name, rgb.name, (out / "phantom" / "ct_landmarks.json").string(),
                               ingest::TransformModel::TranslationScale);
 
-    ctx.info("[4/4] writing slice images to " + (out / "images").string());
+    ctx.info("[4/7] committing the example recipes as entries");
+    const int64_t committed = commitExamples(atlas, ctx);
+
+    ctx.info("[5/7] replaying every entry from the raw data");
+    const ReplaySummary replayed = replayAtlas(atlas, {});
+    if (replayed.matched != replayed.total)
+        throw VerificationError("demo: " + replayed.text);
+    ctx.info("  " + replayed.text);
+
+    ctx.info("[6/7] verifying the atlas");
+    const store::VerifyReport verified = atlas.verify();
+    if (!verified.ok()) throw VerificationError("demo: verify: " + verified.problems.front());
+    ctx.info("  ok: " + std::to_string(verified.blobsChecked) + " blob(s) checked");
+
+    ctx.info("[7/7] writing slice images to " + (out / "images").string());
     fs::create_directories(out / "images");
     nlohmann::json images = nlohmann::json::array();
     const AnyVolume rgbVol = loadSource(atlas, atlas.source("rgb"));
@@ -87,12 +176,16 @@ void run(DemoOptions& o, Context& ctx) {
                        "  atlas:  " + (out / "atlas").string() + " (sources rgb " +
                        formatDims(rgb.dims) + ", ct " + formatDims(ct.dims) + ")\n" +
                        "  CT registration RMS " + text::formatNumber(reg.rmsMm) + " mm\n" +
+                       "  entries: " + std::to_string(committed) + " masks under 4 part-of groups; " + replayed.text +
+                       "; verify ok\n" +
                        "  images:";
     for (const auto& i : images) text += "\n    " + i.get<std::string>();
     ctx.result({{"atlas", (out / "atlas").string()},
                 {"phantom", o.phantom.out},
                 {"sources", {store::sourceToJson(atlas.source("rgb")), store::sourceToJson(atlas.source("ct"))}},
                 {"registration", reg.summary},
+                {"entries", committed},
+                {"replay", {{"matched", replayed.matched}, {"total", replayed.total}}},
                 {"images", images},
                 {"seconds", secs}},
                text);
@@ -102,7 +195,7 @@ void run(DemoOptions& o, Context& ctx) {
 
 void addDemoCommand(CLI::App& app, Context& ctx) {
     auto o = std::make_shared<DemoOptions>();
-    auto* cmd = app.add_subcommand("demo", "phantom -> atlas with its sources -> slice images");
+    auto* cmd = app.add_subcommand("demo", "phantom -> atlas with sources and entries -> replay, verify -> slice images");
     cmd->add_option("out", o->out, "output directory")->required();
     cmd->add_flag("--force", o->force, "replace OUT/phantom, OUT/atlas and OUT/images if present");
     addPhantomOptions(*cmd, o->phantom);

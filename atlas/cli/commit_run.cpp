@@ -1,0 +1,24 @@
+#include "atlas/cli/commit_run.h"
+
+#include <chrono>
+
+#include "atlas/cli/atlas_resolver.h"
+
+namespace cryoatlas::cli {
+
+CommitOutcome commitRecipe(store::Atlas& atlas, segment::Recipe recipe, store::CommitRequest rq) {
+    const auto t0 = std::chrono::steady_clock::now();
+    AtlasResolver resolver(atlas);
+    const segment::RecipeResult r = segment::runRecipe(recipe, resolver);
+    for (size_t i = 0; i < recipe.classes.size() && i < r.ellipsoids.ellipsoids.size(); ++i)
+        recipe.classes[i].recorded = r.ellipsoids.ellipsoids[i];
+    rq.source = recipe.source.name;
+    rq.recipe = segment::toJson(recipe);
+    rq.dependencies = recipeDependencies(recipe);
+    CommitOutcome out;
+    out.version = atlas.commitMask(rq, r.mask);
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+}
+
+}  // namespace cryoatlas::cli
