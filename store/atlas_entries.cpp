@@ -79,7 +79,7 @@ VersionRecord Atlas::appendVersion(const CommitRequest& rq, VersionKind kind, co
         onSource.geometry() = src.geometry;
         maskHash = hashMask(onSource);
         stats = maskStats(onSource);
-        temp.emplace(mBlobs->newTemp(".vdb"));
+        temp.emplace(mBlobs->newTemp(".vdb.gz"));
         writeMaskGrid(*gridFromMask(onSource), temp->path(),
                       {{"cryoatlas.maskHash", maskHash}, {"cryoatlas.dims", dimsText(src.dims)}});
     }
