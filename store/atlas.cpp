@@ -106,6 +106,12 @@ Atlas Atlas::open(const fs::path& dir) {
     if (!fs::is_regular_file(dir / kCatalogFile) || !fs::is_directory(dir / kObjectsDir))
         throw NotFoundError(dir.string() + " is not an atlas (no atlas.db and objects/); create "
                             "one with 'cryoatlas init " + dir.string() + "'");
+    // SQLite takes an empty file for a new database and writes a header into it on open; an
+    // atlas whose catalog lost all its bytes is damaged, not new, and stays as it is.
+    std::error_code ec;
+    if (fs::file_size(dir / kCatalogFile, ec) == 0 && !ec)
+        throw VerificationError("atlas catalog " + (dir / kCatalogFile).string() +
+                                " is empty (0 bytes): the atlas is damaged");
     auto db = std::make_unique<Database>(dir / kCatalogFile, false);
     Atlas atlas(dir, std::move(db));
     const int v = atlas.schemaVersion();

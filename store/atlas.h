@@ -46,6 +46,12 @@ struct CommitRequest {
     std::vector<VersionRef> dependencies;  ///< entries the recipe uses, at pinned versions
 };
 
+/// Checks what a request states by itself, before any atlas is touched: the name, message,
+/// ontology id, part-of parent and tags against schema/entry.schema.json, and an entry part of
+/// itself. Callers with slow work before their commit (running a recipe) call it first; the
+/// commit checks again. Throws InputError or UsageError.
+void validateRequest(const CommitRequest& request, VersionKind kind);
+
 class Atlas {
 public:
     /// Creates a new atlas at `dir` (which must not exist, or be empty). Throws UsageError if it

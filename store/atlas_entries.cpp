@@ -57,14 +57,19 @@ VersionRecord Atlas::removeEntry(const CommitRequest& request) {
     return appendVersion(request, VersionKind::Tombstone, nullptr);
 }
 
-VersionRecord Atlas::appendVersion(const CommitRequest& rq, VersionKind kind, const Mask* mask) {
+void validateRequest(const CommitRequest& rq, VersionKind kind) {
     const std::string what = "entry '" + rq.entry + "'";
-    // Whatever the request states itself is checked before any work.
     validateJson(metadataDocument(rq.entry, kind, rq.message, rq.ontology, rq.partOf,
                                   rq.tags.value_or(std::vector<std::string>{})),
                  schema::entrySchema(), what);
     if (rq.partOf && *rq.partOf == rq.entry)
         throw UsageError(what + " cannot be part of itself");
+}
+
+VersionRecord Atlas::appendVersion(const CommitRequest& rq, VersionKind kind, const Mask* mask) {
+    const std::string what = "entry '" + rq.entry + "'";
+    // Whatever the request states itself is checked before any work.
+    validateRequest(rq, kind);
 
     std::optional<TempBlob> temp;
     std::string maskHash;

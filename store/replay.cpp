@@ -96,7 +96,17 @@ std::vector<ReplayOutcome> replay(const Atlas& atlas, const std::vector<VersionR
             Mask mask = recompute(o.version, deps);
             o.recomputedHash = hashMask(mask);
             o.matched = o.recomputedHash == v.maskHash;
-            if (!o.matched) {
+            if (o.matched) {
+                // The stored mask is what every reader of the version gets: it must decode to
+                // the hash too. A damaged blob fails this version only; its dependents are
+                // computed from the recomputed mask.
+                try {
+                    atlas.loadMask(v);
+                } catch (const std::exception& e) {
+                    o.matched = false;
+                    o.error = e.what();
+                }
+            } else {
                 const Mask stored = atlas.loadMask(v);
                 if (stored.dims() != mask.dims())
                     throw VerificationError("the recomputed mask is on another grid");

@@ -1,4 +1,6 @@
-// Replay: recompute entry versions from the raw sources and their recipes, and compare. The
+// Replay: recompute entry versions from the raw sources and their recipes, and compare with the
+// recorded mask hash; a version whose recomputation matches must also have a stored blob that
+// decodes to that hash (a damaged or missing blob fails it, with the damage named). The
 // targets' dependencies (entries their recipes use, at pinned versions) are recomputed too, and
 // a dependent is computed from its dependencies' recomputed masks, never from stored ones, so a
 // replay checks the whole chain from raw data. Versions run in commit order, which is a

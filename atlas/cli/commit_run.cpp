@@ -8,6 +8,8 @@ namespace cryoatlas::cli {
 
 CommitOutcome commitRecipe(store::Atlas& atlas, segment::Recipe recipe, store::CommitRequest rq) {
     const auto t0 = std::chrono::steady_clock::now();
+    // A bad name or ontology id is refused before the recipe runs, not after.
+    store::validateRequest(rq, store::VersionKind::Mask);
     AtlasResolver resolver(atlas);
     const segment::RecipeResult r = segment::runRecipe(recipe, resolver);
     for (size_t i = 0; i < recipe.classes.size() && i < r.ellipsoids.ellipsoids.size(); ++i)
