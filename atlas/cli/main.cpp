@@ -1,7 +1,7 @@
 // The cryoatlas executable: parses the command line with CLI11, runs one sub-command, and turns
 // every failure into one line "cryoatlas: error: ..." with the exit status of the contract:
 // 1 for bad input or a failed operation, 2 for usage errors, 3 for a failed verification, 4 for
-// a conflict with another writer (retry after looking at what they committed).
+// a conflict with what the atlas holds (a name taken, another writer's newer version).
 #include <iostream>
 
 #include <CLI/CLI.hpp>

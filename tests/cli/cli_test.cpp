@@ -114,7 +114,7 @@ TEST_F(CliTest, BadInputLeavesTheAtlasUnchanged) {
     // A duplicate name, a wrong modality, a bad number.
     fs::remove(dir / "rgb" / "0010.png");
     r = runCli("ingest " + a() + "'" + (dir / "rgb").string() + "' --name rgb --modality rgb", dir.path());
-    EXPECT_EQ(r.status, 1);
+    EXPECT_EQ(r.status, 4);  // a conflict with what the atlas holds
     expectOneErrorLine(r);
     r = runCli("ingest " + a() + "'" + (dir / "rgb").string() + "' --name x --modality ct", dir.path());
     EXPECT_EQ(r.status, 2);
