@@ -16,6 +16,7 @@
 #include "atlas/core/mask.h"
 #include "atlas/core/mask_grid.h"
 #include "atlas/core/parallel.h"
+#include "support/mask_support.h"
 
 namespace cryoatlas {
 namespace {
@@ -26,16 +27,7 @@ namespace fs = std::filesystem;
 // terms in a different order, so allow a few ulps of that magnitude.
 constexpr double kWorldToleranceMm = 1e-8;
 
-Mask randomMask(const Dims& dims, double density, uint64_t seed) {
-    Mask m(dims);
-    std::mt19937_64 rng(seed);
-    std::bernoulli_distribution on(density);
-    for (int64_t z = 0; z < dims[2]; ++z)
-        for (int64_t y = 0; y < dims[1]; ++y)
-            for (int64_t x = 0; x < dims[0]; ++x)
-                if (on(rng)) m.set(x, y, z, true);
-    return m;
-}
+using test::randomMask;
 
 bool insideSphere(const glm::dvec3& c, double r, int64_t x, int64_t y, int64_t z) {
     const glm::dvec3 d = glm::dvec3(double(x), double(y), double(z)) - c;
@@ -44,10 +36,7 @@ bool insideSphere(const glm::dvec3& c, double r, int64_t x, int64_t y, int64_t z
 
 Mask sphereMask(const Dims& dims, const glm::dvec3& c, double r) {
     Mask m(dims);
-    for (int64_t z = 0; z < dims[2]; ++z)
-        for (int64_t y = 0; y < dims[1]; ++y)
-            for (int64_t x = 0; x < dims[0]; ++x)
-                if (insideSphere(c, r, x, y, z)) m.set(x, y, z, true);
+    test::paintSphere(m, c, r);
     return m;
 }
 
