@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
-project(cryoatlas VERSION 0.1.0 LANGUAGES CXX)
+# C as well: ITK's CMake config (the peer of tests/itk and bench/) runs FindHDF5, which needs it.
+project(cryoatlas VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

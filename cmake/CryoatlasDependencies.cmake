@@ -31,3 +31,23 @@ endforeach()
 if(CRYOATLAS_BUILD_TESTS)
     find_package(GTest REQUIRED)
 endif()
+
+# ITK (Debian's libinsighttoolkit5-dev) is the peer of the differential tests (tests/itk) and of
+# the segment benchmarks; no library of the project links it. scripts/install-deps.sh installs it;
+# without it those tests and benchmarks are not built, and configuring says so.
+if(CRYOATLAS_BUILD_TESTS OR CRYOATLAS_BUILD_BENCH)
+    set(CRYOATLAS_ITK_COMPONENTS ITKCommon ITKIOImageBase ITKIONRRD ITKIONIFTI ITKIOMeta
+        ITKBinaryMathematicalMorphology ITKMathematicalMorphology ITKLabelMap
+        ITKConnectedComponents ITKDistanceMap ITKSmoothing ITKImageIntensity ITKThresholding)
+    find_package(ITK 5.2 QUIET COMPONENTS ${CRYOATLAS_ITK_COMPONENTS})
+    if(ITK_FOUND)
+        # One imported target for the peer code, so no ITK include path leaks into the project.
+        add_library(cryoatlas_itk_peer INTERFACE)
+        add_library(cryoatlas::itk_peer ALIAS cryoatlas_itk_peer)
+        target_include_directories(cryoatlas_itk_peer SYSTEM INTERFACE ${ITK_INCLUDE_DIRS})
+        target_link_libraries(cryoatlas_itk_peer INTERFACE ${ITK_LIBRARIES})
+    else()
+        message(WARNING "ITK 5.2 not found (libinsighttoolkit5-dev): tests/itk and the ITK peers "
+                        "of bench/ are not built")
+    endif()
+endif()

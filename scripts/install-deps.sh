@@ -11,6 +11,7 @@ packages=(
     libsqlite3-dev nlohmann-json3-dev libvalijson-dev libcli11-dev libssl-dev
     libgtest-dev libgmock-dev
     libtinygltf-dev
+    libinsighttoolkit5-dev
     jq
 )
 

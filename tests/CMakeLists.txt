@@ -32,3 +32,8 @@ cryoatlas_test_suite(cli cryoatlas::core cryoatlas::ingest nlohmann_json::nlohma
 # Walkthroughs on ../shared/data (frog, Visible Human CT head and colour slice): each test skips
 # with "skipped: no real data" when the data is absent.
 cryoatlas_test_suite(realdata cryoatlas::core cryoatlas::ingest cryoatlas::segment nlohmann_json::nlohmann_json)
+# Differential tests against ITK (segment operations as partitions or exact masks, and interop
+# conformance of the NRRD, NIfTI and MetaImage files both sides write).
+if(TARGET cryoatlas::itk_peer)
+    cryoatlas_test_suite(itk cryoatlas::segment cryoatlas::ingest cryoatlas::interop cryoatlas::itk_peer)
+endif()
