@@ -56,7 +56,7 @@ const char* elementName(ElementShape s) {
 }  // namespace
 
 Recipe recipeFromJson(const nlohmann::json& j, const std::string& what) {
-    validateJson(j, schema::recipeSchema(), what);
+    validateJson(j, schema::recipeFormat1Schema(), what);
     Recipe r;
     try {
         r.object = j.value("object", std::string());
