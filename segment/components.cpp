@@ -292,7 +292,8 @@ ComponentSelection selectComponentsCounted(const Mask& mask, const ComponentChoi
                                            bool threaded) {
     using Mode = ComponentChoice::Mode;
     std::vector<VoxelIndex> seeds = choice.seeds;
-    if (choice.mode == Mode::Seeds) {
+    const bool bySeeds = choice.mode == Mode::Seeds || choice.mode == Mode::RemoveSeeds;
+    if (bySeeds) {
         for (const glm::dvec3& w : choice.worldSeeds)
             seeds.push_back(voxelFromWorldSeed(mask.geometry(), w));
         if (seeds.empty())
@@ -309,6 +310,9 @@ ComponentSelection selectComponentsCounted(const Mask& mask, const ComponentChoi
     if (choice.mode == Mode::MinimumSize && choice.minimumSize < 1)
         throw InputError("component minimum size must be >= 1 voxel, got " +
                          std::to_string(choice.minimumSize));
+    if (choice.mode == Mode::NLargest && choice.count < 1)
+        throw InputError("component count to keep (the n largest) must be >= 1, got " +
+                         std::to_string(choice.count));
 
     const RunLabelling t = labelRuns(mask, choice.connectivity, threaded);
     std::vector<uint8_t> keep(t.sizes.size() + 1, 0);  // by 1-based id
@@ -328,6 +332,23 @@ ComponentSelection selectComponentsCounted(const Mask& mask, const ComponentChoi
         case Mode::MinimumSize:
             for (size_t i = 0; i < t.sizes.size(); ++i)
                 keep[i + 1] = t.sizes[i] >= choice.minimumSize;
+            break;
+        case Mode::NLargest: {
+            // Ids ordered by size, larger first, then by id: a total order, so the choice is
+            // unique.
+            std::vector<uint32_t> ids(t.sizes.size());
+            for (size_t i = 0; i < ids.size(); ++i) ids[i] = uint32_t(i);
+            const size_t n = size_t(std::min<int64_t>(choice.count, int64_t(ids.size())));
+            std::partial_sort(ids.begin(), ids.begin() + ptrdiff_t(n), ids.end(),
+                              [&](uint32_t a, uint32_t b) {
+                                  return t.sizes[a] != t.sizes[b] ? t.sizes[a] > t.sizes[b] : a < b;
+                              });
+            for (size_t i = 0; i < n; ++i) keep[ids[i] + 1] = 1;
+            break;
+        }
+        case Mode::RemoveSeeds:
+            std::fill(keep.begin() + 1, keep.end(), uint8_t(1));
+            for (const VoxelIndex& s : seeds) keep[t.labelAt(s[0], s[1], s[2])] = 0;
             break;
     }
 

@@ -1,5 +1,6 @@
 // Connected components of a bit-packed mask, with 6, 18 or 26 connectivity, and the choice of
-// components that a recipe keeps (by seed points, the largest, or a minimum size).
+// components that a recipe keeps (by seed points, the largest, the n largest, or a minimum size)
+// or removes (by seed points).
 //
 // Algorithm: run-based union-find, the approach of run-length connected-component labelling
 // (He, Chao and Suzuki's run-based two-scan family). Rows are bit-packed, so the runs of set bits
@@ -89,16 +90,19 @@ using VoxelIndex = std::array<int64_t, 3>;
 
 /// Which components to keep.
 struct ComponentChoice {
-    enum class Mode { Seeds, Largest, MinimumSize };
+    enum class Mode { Seeds, Largest, MinimumSize, NLargest, RemoveSeeds };
 
     Connectivity connectivity = Connectivity::Full26;
     Mode mode = Mode::Largest;
-    /// Seeds mode: voxel indices, and world positions in mm (converted with the mask geometry's
-    /// voxelFromWorld and rounded to the nearest voxel centre). The union of both lists is used.
+    /// Seeds and RemoveSeeds modes: voxel indices, and world positions in mm (converted with the
+    /// mask geometry's voxelFromWorld and rounded to the nearest voxel centre). The union of both
+    /// lists is used.
     std::vector<VoxelIndex> seeds;
     std::vector<glm::dvec3> worldSeeds;
     /// MinimumSize mode: keep every component with at least this many voxels (>= 1).
     int64_t minimumSize = 1;
+    /// NLargest mode: keep this many of the largest components (>= 1).
+    int64_t count = 1;
 
     static ComponentChoice bySeeds(std::vector<VoxelIndex> seeds,
                                    Connectivity c = Connectivity::Full26) {
@@ -129,6 +133,21 @@ struct ComponentChoice {
         ch.minimumSize = minimumSize;
         return ch;
     }
+    static ComponentChoice nLargest(int64_t n, Connectivity c = Connectivity::Full26) {
+        ComponentChoice ch;
+        ch.connectivity = c;
+        ch.mode = Mode::NLargest;
+        ch.count = n;
+        return ch;
+    }
+    static ComponentChoice removingSeeds(std::vector<VoxelIndex> seeds,
+                                         Connectivity c = Connectivity::Full26) {
+        ComponentChoice ch;
+        ch.connectivity = c;
+        ch.mode = Mode::RemoveSeeds;
+        ch.seeds = std::move(seeds);
+        return ch;
+    }
 };
 
 /// The voxel whose centre is nearest to world position `world` (mm) under `geometry`
@@ -142,6 +161,10 @@ VoxelIndex voxelFromWorldSeed(const Geometry& geometry, const glm::dvec3& world)
 ///  - Largest: the largest component, ties broken by the lowest id; an empty mask gives an
 ///    empty mask.
 ///  - MinimumSize: every component with >= minimumSize voxels (InputError if minimumSize < 1).
+///  - NLargest: the `count` largest components (all of them when there are fewer), ties broken
+///    by the lowest id; InputError if count < 1.
+///  - RemoveSeeds: every component except those containing the seeds; seeds are validated as in
+///    Seeds mode.
 /// Threading as labelComponents; the result is identical for any thread count.
 Mask selectComponents(const Mask& mask, const ComponentChoice& choice, bool threaded = true);
 

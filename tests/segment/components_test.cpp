@@ -360,3 +360,134 @@ TEST(Components, ConnectivityFromInt) {
     EXPECT_EQ(connectivityFromInt(26), Connectivity::Full26);
     EXPECT_THROW(connectivityFromInt(8), InputError);
 }
+
+TEST(SelectComponents, NLargestKeepsTheLargestWithTiesByLowestId) {
+    Mask m({12, 12, 12});
+    m.set(0, 0, 0, true);                                  // id 1: 1 voxel
+    for (int64_t x = 4; x < 7; ++x) m.set(x, 0, 0, true);  // id 2: 3 voxels
+    m.set(0, 4, 0, true);                                  // id 3: 2 voxels
+    m.set(1, 4, 0, true);
+    for (int64_t x = 0; x < 3; ++x) m.set(x, 8, 0, true);  // id 4: 3 voxels
+    m.set(0, 0, 6, true);                                  // id 5: 2 voxels
+    m.set(0, 1, 6, true);
+    for (int64_t x = 0; x < 4; ++x) m.set(x, 0, 10, true);  // id 6: 4 voxels
+    ASSERT_EQ(componentSizes(m, Connectivity::Full26), (std::vector<int64_t>{1, 3, 2, 3, 2, 4}));
+    auto keeps = [&](int64_t n) { return selectComponents(m, ComponentChoice::nLargest(n)); };
+    EXPECT_TRUE(keeps(1).sameBits(selectComponents(m, ComponentChoice::largest())));
+    EXPECT_EQ(keeps(1).count(), 4);
+    EXPECT_TRUE(keeps(1).get(0, 0, 10));
+    // 3 and 3: both; then the tie of 2-voxel components 3 and 5 goes to id 3.
+    EXPECT_EQ(keeps(3).count(), 10);
+    EXPECT_TRUE(keeps(3).get(4, 0, 0) && keeps(3).get(0, 8, 0));
+    const Mask four = keeps(4);
+    EXPECT_EQ(four.count(), 12);
+    EXPECT_TRUE(four.get(0, 4, 0));
+    EXPECT_FALSE(four.get(0, 0, 6));
+    EXPECT_FALSE(four.get(0, 0, 0));
+    EXPECT_TRUE(keeps(6).sameBits(m));
+    EXPECT_TRUE(keeps(100).sameBits(m));
+    EXPECT_EQ(selectComponents(Mask({5, 5, 5}), ComponentChoice::nLargest(2)).count(), 0);
+    EXPECT_THROW(keeps(0), InputError);
+    EXPECT_THROW(keeps(-3), InputError);
+    const ComponentChoice c = ComponentChoice::nLargest(2, Connectivity::Face6);
+    EXPECT_EQ(c.connectivity, Connectivity::Face6);
+    EXPECT_EQ(c.count, 2);
+}
+
+TEST(SelectComponents, NLargestMatchesSortedSizesOnRandomMasks) {
+    const Mask m = randomMask({45, 31, 27}, 0.3, 21);
+    for (Connectivity c : kConnectivities) {
+        const ComponentLabels l = labelComponents(m, c);
+        std::vector<int64_t> order(size_t(l.count));
+        for (int64_t i = 0; i < l.count; ++i) order[size_t(i)] = i;
+        std::stable_sort(order.begin(), order.end(), [&](int64_t a, int64_t b) {
+            return l.sizes[size_t(a)] > l.sizes[size_t(b)];
+        });
+        for (int64_t n : {1, 2, 7, 50}) {
+            std::vector<uint8_t> keep(size_t(l.count) + 1, 0);
+            for (int64_t i = 0; i < std::min(n, l.count); ++i)
+                keep[size_t(order[size_t(i)] + 1)] = 1;
+            const Mask sel = selectComponents(m, ComponentChoice::nLargest(n, c));
+            Mask expected(m.dims());
+            for (int64_t z = 0; z < m.dim(2); ++z)
+                for (int64_t y = 0; y < m.dim(1); ++y)
+                    for (int64_t x = 0; x < m.dim(0); ++x)
+                        if (keep[l.labels(x, y, z)] && l.labels(x, y, z))
+                            expected.set(x, y, z, true);
+            EXPECT_TRUE(sel.sameBits(expected)) << int(c) << " n " << n;
+            ThreadLimit limit(2);
+            EXPECT_EQ(hashMask(sel),
+                      hashMask(selectComponents(m, ComponentChoice::nLargest(n, c), false)));
+        }
+    }
+}
+
+TEST(SelectComponents, RemoveSeeds) {
+    const Dims d{20, 10, 10};
+    Mask m(d);
+    for (int64_t x = 0; x < 5; ++x) m.set(x, 2, 2, true);    // id 1
+    for (int64_t x = 10; x < 12; ++x) m.set(x, 5, 5, true);  // id 2
+    m.set(18, 8, 8, true);                                   // id 3
+    const Mask noFirst = selectComponents(m, ComponentChoice::removingSeeds({{3, 2, 2}}));
+    EXPECT_EQ(noFirst.count(), 3);
+    EXPECT_FALSE(noFirst.get(0, 2, 2));
+    EXPECT_TRUE(noFirst.get(10, 5, 5) && noFirst.get(18, 8, 8));
+    // Two seeds in one component and the same seed twice.
+    EXPECT_EQ(selectComponents(
+                  m, ComponentChoice::removingSeeds({{0, 2, 2}, {4, 2, 2}, {0, 2, 2}, {11, 5, 5}}))
+                  .count(),
+              1);
+    EXPECT_EQ(
+        selectComponents(m, ComponentChoice::removingSeeds({{0, 2, 2}, {10, 5, 5}, {18, 8, 8}}))
+            .count(),
+        0);
+    // Removing the seeded components is the complement of keeping them, within the mask.
+    const Mask r = randomMask({33, 21, 17}, 0.35, 4);
+    std::vector<VoxelIndex> seeds;
+    for (int64_t z = 0; z < r.dim(2) && seeds.size() < 5; z += 3)
+        for (int64_t x = 0; x < r.dim(0); ++x)
+            if (r.get(x, 7, z)) {
+                seeds.push_back({x, 7, z});
+                break;
+            }
+    ASSERT_EQ(seeds.size(), 5u);
+    for (Connectivity c : kConnectivities) {
+        const Mask kept = selectComponents(r, ComponentChoice::bySeeds(seeds, c));
+        const Mask removed = selectComponents(r, ComponentChoice::removingSeeds(seeds, c));
+        EXPECT_EQ(kept.count() + removed.count(), r.count());
+        for (int64_t i = 0; i < r.wordCount(); ++i) {
+            EXPECT_EQ(kept.words()[i] & removed.words()[i], 0u);
+            EXPECT_EQ(kept.words()[i] | removed.words()[i], r.words()[i]);
+        }
+    }
+    // World seeds too (voxel (10, 5, 5) at 105, 202.5, -40 mm).
+    Geometry g;
+    g.spacing = {0.5, 0.5, 2.0};
+    g.origin = {100, 200, -50};
+    Mask w = m;
+    w.geometry() = g;
+    ComponentChoice byWorld = ComponentChoice::removingSeeds({});
+    byWorld.worldSeeds = {{105.2, 202.4, -40.3}};
+    const Mask noSecond = selectComponents(w, byWorld);
+    EXPECT_EQ(noSecond.count(), 6);
+    EXPECT_FALSE(noSecond.get(10, 5, 5));
+    EXPECT_EQ(noSecond.geometry(), g);
+}
+
+TEST(SelectComponents, RemoveSeedsValidatesSeeds) {
+    Mask m({8, 8, 8});
+    m.set(1, 1, 1, true);
+    try {
+        selectComponents(m, ComponentChoice::removingSeeds({{2, 1, 1}}));
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("(2, 1, 1)"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("background"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(selectComponents(m, ComponentChoice::removingSeeds({{1, 1, 8}})), InputError);
+    EXPECT_THROW(selectComponents(m, ComponentChoice::removingSeeds({{-1, 0, 0}})), InputError);
+    EXPECT_THROW(selectComponents(m, ComponentChoice::removingSeeds({})), InputError);
+    const ComponentChoice c = ComponentChoice::removingSeeds({{1, 1, 1}}, Connectivity::Face6);
+    EXPECT_EQ(c.mode, ComponentChoice::Mode::RemoveSeeds);
+    EXPECT_EQ(c.connectivity, Connectivity::Face6);
+}
