@@ -1,13 +1,16 @@
 // Shared helpers of the differential tests against ITK: a Mask as an itk::Image<uint8_t, 3> (0/1,
-// with the mask's spacing) and back, and the comparison of two labellings as partitions.
+// with the mask's spacing) and back, the comparison of two labellings as partitions, and blob
+// masks (unions of random balls, optionally hollowed into shells so that they hold cavities).
 #pragma once
 
 #include <cstdint>
+#include <random>
 #include <unordered_map>
 
 #include <itkImage.h>
 
 #include "atlas/core/mask.h"
+#include "support/mask_support.h"
 
 namespace cryoatlas::test {
 
@@ -54,6 +57,28 @@ bool samePartition(const A* a, const B* b, int64_t n) {
             return false;
     }
     return true;
+}
+
+/// A union of `blobs` random balls of radius 1 .. maxRadius voxels (fixed seed) with `geometry`;
+/// with `shells`, every other ball of radius above 3 is hollowed (its inner ball cleared before
+/// the next ball is painted), which leaves cavities for hole filling.
+inline Mask blobMask(const Dims& dims, int blobs, double maxRadius, uint64_t seed,
+                     bool shells = false, const Geometry& geometry = {}) {
+    Mask m(dims, geometry);
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (int b = 0; b < blobs; ++b) {
+        const glm::dvec3 c(u(rng) * double(dims[0]), u(rng) * double(dims[1]),
+                           u(rng) * double(dims[2]));
+        const double r = 1 + u(rng) * (maxRadius - 1);
+        paintSphere(m, c, r);
+        if (shells && b % 2 == 0 && r > 3) {
+            Mask inner(dims);
+            paintSphere(inner, c, r - 2);
+            for (int64_t i = 0; i < m.wordCount(); ++i) m.words()[i] &= ~inner.words()[i];
+        }
+    }
+    return m;
 }
 
 }  // namespace cryoatlas::test
