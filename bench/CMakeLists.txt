@@ -21,3 +21,10 @@ cryoatlas_bench(render cryoatlas::render cryoatlas::ingest cryoatlas::segment)
 # Ours against OpenVDB's LevelSetRayIntersector on topologyToLevelSet level sets of the same masks.
 cryoatlas_bench(render_peer cryoatlas::render cryoatlas::segment cryoatlas::ingest
     OpenVDB::openvdb TBB::tbb)
+# Fill between slices on 512 x 512 x 200 from 40 key slices, against the goal of 1 s on 2 cores.
+cryoatlas_bench(slice_interpolation cryoatlas::segment)
+# Segment operations (fill holes, binary median, ball dilation, connected components) against
+# ITK 5.2's filters on the same mask; built only where ITK is found (the itk_peer target).
+if(TARGET cryoatlas::itk_peer)
+    cryoatlas_bench(segment_peers cryoatlas::segment OpenVDB::openvdb cryoatlas::itk_peer)
+endif()
