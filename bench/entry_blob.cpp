@@ -1,23 +1,39 @@
-// Entry blobs: an atlas entry version's mask as we store it (writeMaskGrid: a canonical sparse
-// MaskGrid, gzip-wrapped .vdb stream) beside what a .nrrd / .seg.nrrd holds (the dense uint8
-// mask, gzip-6, written by ingest::writeNrrd), measured on the same masks in the same run:
+// Entry blobs: an atlas entry version's mask as we store it (gridFromMask + writeMaskGrid: a
+// canonical sparse MaskGrid, its .vdb stream in chunked zstd frames) beside what a .nrrd /
+// .seg.nrrd holds (Mask::toBytes + ingest::writeNrrd: the dense uint8 mask, gzip-6), measured on
+// the same masks in the same run:
 //   - the phantom's objects (makePhantom with default options, one mask per label);
 //   - a 512^3 solid sphere of radius 200 and a 512^3 noise-blob mask (20% foreground).
-// Per mask: file sizes and their ratio (goal: no larger), and load times, medians of several
-// runs: readMaskGrid + maskFromGrid (the entry in memory as a Mask), readMaskGrid alone (the
-// sparse grid, what render can traverse), and readNrrd + Mask::fromBytes; ratio = ours / NRRD
-// (goal: faster, i.e. < 1). The bare .vdb stream's size is printed too, to show what the gzip
-// wrapper buys, and the write times (gridFromMask + writeMaskGrid beside Mask::toBytes +
-// writeNrrd), for information. Single machine, all threads.
-//   bench_entry_blob [--runs R] [--size N]
+// Per mask, ours beside the NRRD, medians of several runs (ours and the NRRD alternate, so load
+// on the machine weighs on both alike), and ratio = ours / NRRD with its goal:
+//   write  gridFromMask + writeMaskGrid   vs Mask::toBytes + writeNrrd    goal ratio <= 1
+//   read   readMaskGrid + maskFromGrid    vs readNrrd + Mask::fromBytes  goal ratio < 1
+//   bytes  the blob                       vs the .nrrd                   goal ratio <= 1
+// and, for information, readMaskGrid alone (the sparse grid, what render traverses), the bare
+// .vdb stream's size and the tree's leaves and tiles. All threads of the machine.
+//
+// --codecs adds, per mask, the candidates for the blob's codec measured on the same stream:
+// OpenVDB's own COMPRESS_BLOSC (bare, and inside zstd), the old form (one gzip-9 member, one
+// thread here) and chunked zstd at several levels (compressChunkedZstd, all threads); ms are
+// the codec alone, without gridFromMask, the archive write or the file.
+//   bench_entry_blob [--runs R] [--size N] [--codecs]
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <sstream>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
+#include <openvdb/io/Compression.h>
+#include <openvdb/io/Stream.h>
+
+#include "atlas/core/chunked_zstd.h"
 #include "atlas/core/mask.h"
 #include "atlas/core/mask_grid.h"
 #include "bench_masks.h"
@@ -35,8 +51,11 @@ struct Row {
     std::string name;
     int64_t voxels = 0;
     uint64_t leaves = 0, tiles = 0;
-    uintmax_t vdbBytes = 0, bareBytes = 0, nrrdBytes = 0;
-    double writeS = 0, writeNrrdS = 0, loadMaskS = 0, loadGridS = 0, loadNrrdS = 0;
+    uintmax_t blobBytes = 0, bareBytes = 0, nrrdBytes = 0;
+    double writeS = 0, writeNrrdS = 0, readS = 0, readGridS = 0, readNrrdS = 0;
+    double writeRatio() const { return writeS / writeNrrdS; }
+    double readRatio() const { return readS / readNrrdS; }
+    double sizeRatio() const { return double(blobBytes) / double(nrrdBytes); }
 };
 
 std::string readAll(const fs::path& p) {
@@ -44,62 +63,127 @@ std::string readAll(const fs::path& p) {
     return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
 }
 
-Row measure(const std::string& name, const Mask& mask, const fs::path& dir, int runs) {
+double seconds(const std::function<void()>& fn) {
+    const auto a = std::chrono::steady_clock::now();
+    fn();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+}
+
+// Medians of `runs` alternating timings of a and b.
+std::pair<double, double> alternate(int runs, const std::function<void()>& a,
+                                    const std::function<void()>& b) {
+    std::vector<double> ta, tb;
+    for (int i = 0; i < runs; ++i) {
+        ta.push_back(seconds(a));
+        tb.push_back(seconds(b));
+    }
+    return {bench::median(ta), bench::median(tb)};
+}
+
+// The .vdb stream of `grid` as OpenVDB's own writer makes it with `compression` flags.
+std::string vdbStream(const openvdb::MaskGrid& grid, uint32_t compression) {
+    std::ostringstream os(std::ios::binary);
+    openvdb::io::Stream stream(os);
+    stream.setCompression(compression);
+    stream.setGridStatsMetadataEnabled(true);
+    stream.write(openvdb::GridCPtrVec{openvdb::MaskGrid::ConstPtr(&grid, [](const void*) {})});
+    return std::move(os).str();
+}
+
+void printCodecs(const Row& r, const Mask& mask, const std::string& blob, int runs) {
+    const std::string bare = decompressChunkedZstd(blob, r.name);
+    const auto grid = gridFromMask(mask);
+    std::string blosc;
+    const double bloscS = bench::medianSeconds(runs, [&] {
+        blosc = vdbStream(*grid, openvdb::io::COMPRESS_BLOSC | openvdb::io::COMPRESS_ACTIVE_MASK);
+    });
+    const double activeS = bench::medianSeconds(
+        runs, [&] { (void)vdbStream(*grid, openvdb::io::COMPRESS_ACTIVE_MASK); });
+    const double n = double(r.nrrdBytes);
+    std::printf(
+        "  %-20s bare stream %9zu B (%5.2f x nrrd, %6.1f ms to write); COMPRESS_BLOSC: "
+        "%9zu B (%5.2f x nrrd, %6.1f ms)\n",
+        "", bare.size(), double(bare.size()) / n, 1e3 * activeS, blosc.size(),
+        double(blosc.size()) / n, 1e3 * bloscS);
+    std::vector<uint8_t> gz;
+    const double gzS = bench::medianSeconds(std::max(1, runs / 2), [&] {
+        gz = ingest::gzipBytes(reinterpret_cast<const uint8_t*>(bare.data()), bare.size(), 9);
+    });
+    std::printf("  %-20s %-26s %9zu B %5.3f x nrrd %8.1f ms\n", "", "old: gzip-9 (one thread)",
+                gz.size(), double(gz.size()) / n, 1e3 * gzS);
+    for (int level : {1, 3, 6, 9, 12, 15, 19}) {
+        for (const bool withBlosc : {false, true}) {
+            if (withBlosc && level != 9) continue;
+            const std::string& in = withBlosc ? blosc : bare;
+            std::string z;
+            const double s = bench::medianSeconds(
+                runs, [&] { z = compressChunkedZstd(in, level, size_t(1) << 20, r.name); });
+            const std::string label =
+                "zstd-" + std::to_string(level) + " 1 MiB frames" + (withBlosc ? " on BLOSC" : "");
+            std::printf("  %-20s %-26s %9zu B %5.3f x nrrd %8.1f ms\n", "", label.c_str(), z.size(),
+                        double(z.size()) / n, 1e3 * s);
+        }
+    }
+    std::fflush(stdout);
+}
+
+Row measure(const std::string& name, const Mask& mask, const fs::path& dir, int runs, bool codecs) {
     Row r;
     r.name = name;
     r.voxels = mask.count();
-    const fs::path vdb = dir / (name + ".vdb.gz"), nrrd = dir / (name + ".nrrd");
+    const fs::path blob = dir / (name + ".vdb.zst"), nrrd = dir / (name + ".nrrd");
 
-    r.writeS = bench::medianSeconds(std::max(1, runs / 2), [&] {
-        writeMaskGrid(*gridFromMask(mask), vdb, {{"entry", name}});
-    });
+    std::tie(r.writeS, r.writeNrrdS) = alternate(
+        runs,
+        [&] {
+            writeMaskGrid(*gridFromMask(mask), blob, {{"entry", name}});
+        },
+        [&] { ingest::writeNrrd(AnyVolume(mask.toBytes()), nrrd, ingest::NrrdEncoding::Gzip); });
     {
         const auto grid = gridFromMask(mask);
         r.leaves = grid->tree().leafCount();
         r.tiles = grid->tree().activeTileCount();
     }
-    r.writeNrrdS = bench::medianSeconds(std::max(1, runs / 2), [&] {
-        ingest::writeNrrd(AnyVolume(mask.toBytes()), nrrd, ingest::NrrdEncoding::Gzip);
-    });
-    r.vdbBytes = fs::file_size(vdb);
+    r.blobBytes = fs::file_size(blob);
     r.nrrdBytes = fs::file_size(nrrd);
-    const std::string gz = readAll(vdb);
-    r.bareBytes = ingest::inflateBytes(reinterpret_cast<const uint8_t*>(gz.data()), gz.size(), -1,
-                                       vdb.string())
-                      .size();
+    const std::string bytes = readAll(blob);
+    r.bareBytes = decompressChunkedZstd(bytes, blob.string()).size();
 
-    // Check the three loads agree before timing them.
-    const Mask fromVdb = maskFromGrid(*readMaskGrid(vdb), mask.dims(), mask.geometry());
+    // Check the loads agree before timing them.
+    const Mask fromBlob = maskFromGrid(*readMaskGrid(blob), mask.dims(), mask.geometry());
     const Mask fromNrrd = Mask::fromBytes(std::get<Volume<uint8_t>>(ingest::readNrrd(nrrd)));
-    if (!fromVdb.sameBits(mask) || !fromNrrd.sameBits(mask)) {
+    if (!fromBlob.sameBits(mask) || !fromNrrd.sameBits(mask)) {
         std::fprintf(stderr, "%s: a load does not give back the mask\n", name.c_str());
         std::exit(1);
     }
-    r.loadMaskS = bench::medianSeconds(runs, [&] {
-        const Mask m = maskFromGrid(*readMaskGrid(vdb), mask.dims(), mask.geometry());
-        if (m.dims() != mask.dims()) std::abort();
+    std::tie(r.readS, r.readNrrdS) = alternate(
+        runs,
+        [&] {
+            const Mask m = maskFromGrid(*readMaskGrid(blob), mask.dims(), mask.geometry());
+            if (m.dims() != mask.dims()) std::abort();
+        },
+        [&] {
+            const Mask m = Mask::fromBytes(std::get<Volume<uint8_t>>(ingest::readNrrd(nrrd)));
+            if (m.dims() != mask.dims()) std::abort();
+        });
+    r.readGridS = bench::medianSeconds(runs, [&] {
+        if (!readMaskGrid(blob)) std::abort();
     });
-    r.loadGridS = bench::medianSeconds(runs, [&] {
-        if (!readMaskGrid(vdb)) std::abort();
-    });
-    r.loadNrrdS = bench::medianSeconds(runs, [&] {
-        const Mask m = Mask::fromBytes(std::get<Volume<uint8_t>>(ingest::readNrrd(nrrd)));
-        if (m.dims() != mask.dims()) std::abort();
-    });
-    fs::remove(vdb);
+    fs::remove(blob);
     fs::remove(nrrd);
-    return r;
-}
 
-void print(const Row& r) {
+    const auto mark = [](bool met) { return met ? "ok" : "MISS"; };
     std::printf(
-        "%-22s %10lld %7llu %6llu | %10ju %10ju %10ju %6.3f | %8.2f %8.2f %8.2f %6.3f | %8.1f "
-        "%8.1f\n",
-        r.name.c_str(), static_cast<long long>(r.voxels), static_cast<unsigned long long>(r.leaves),
-        static_cast<unsigned long long>(r.tiles), r.bareBytes, r.vdbBytes, r.nrrdBytes,
-        double(r.vdbBytes) / double(r.nrrdBytes), 1e3 * r.loadMaskS, 1e3 * r.loadGridS,
-        1e3 * r.loadNrrdS, r.loadMaskS / r.loadNrrdS, 1e3 * r.writeS, 1e3 * r.writeNrrdS);
+        "%-22s %9.2f %9.2f %5.2f %-4s | %8.2f %8.2f %5.3f %-4s | %9ju %9ju %5.3f %-4s | %7.2f "
+        "%9ju %6llu %6llu\n",
+        r.name.c_str(), 1e3 * r.writeS, 1e3 * r.writeNrrdS, r.writeRatio(),
+        mark(r.writeRatio() <= 1.0), 1e3 * r.readS, 1e3 * r.readNrrdS, r.readRatio(),
+        mark(r.readRatio() < 1.0), r.blobBytes, r.nrrdBytes, r.sizeRatio(),
+        mark(r.sizeRatio() <= 1.0), 1e3 * r.readGridS, r.bareBytes,
+        static_cast<unsigned long long>(r.leaves), static_cast<unsigned long long>(r.tiles));
     std::fflush(stdout);
+    if (codecs) printCodecs(r, mask, bytes, runs);
+    return r;
 }
 
 }  // namespace
@@ -107,24 +191,30 @@ void print(const Row& r) {
 int main(int argc, char** argv) {
     int runs = 7;
     int64_t size = 512;
-    for (int i = 1; i + 1 < argc; i += 2) {
-        if (!std::strcmp(argv[i], "--runs")) runs = std::max(1, std::atoi(argv[i + 1]));
-        if (!std::strcmp(argv[i], "--size")) size = std::max<int64_t>(16, std::atoll(argv[i + 1]));
+    bool codecs = false;
+    for (int i = 1; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--codecs")) codecs = true;
+        if (i + 1 < argc && !std::strcmp(argv[i], "--runs"))
+            runs = std::max(1, std::atoi(argv[i + 1]));
+        if (i + 1 < argc && !std::strcmp(argv[i], "--size"))
+            size = std::max<int64_t>(16, std::atoll(argv[i + 1]));
     }
     const fs::path dir = fs::temp_directory_path() / "cryoatlas_bench_entry_blob";
     fs::create_directories(dir);
 
-    std::printf("entry blob: ours = writeMaskGrid (.vdb.gz), peer = gzip-6 dense uint8 NRRD\n");
     std::printf(
-        "load ours = readMaskGrid + maskFromGrid; grid = readMaskGrid alone; nrrd = "
-        "readNrrd + Mask::fromBytes; medians of %d runs, ms\n\n",
-        runs);
-    std::printf("%-22s %10s %7s %6s | %10s %10s %10s %6s | %8s %8s %8s %6s | %8s %8s\n", "mask",
-                "voxels", "leaves", "tiles", "bare.vdb", "vdb.gz", "nrrd.gz", "size", "ours",
-                "grid", "nrrd", "load", "write", "write");
-    std::printf("%-22s %10s %7s %6s | %10s %10s %10s %6s | %8s %8s %8s %6s | %8s %8s\n", "", "", "",
-                "", "bytes", "bytes", "bytes", "ratio", "ms", "ms", "ms", "ratio", "ours ms",
-                "nrrd ms");
+        "entry blob: ours = gridFromMask + writeMaskGrid (.vdb stream in chunked zstd), peer = "
+        "gzip-6 dense uint8 NRRD\n"
+        "write = ours vs Mask::toBytes + writeNrrd; read = readMaskGrid + maskFromGrid vs "
+        "readNrrd + Mask::fromBytes;\ngrid = readMaskGrid alone; medians of %d runs (%d for the "
+        "512^3 masks), ms; ratio = ours / nrrd\n\n",
+        runs, std::min(runs, 5) | 1);
+    std::printf("%-22s %9s %9s %5s %-4s | %8s %8s %5s %-4s | %9s %9s %5s %-4s | %7s %9s %6s %6s\n",
+                "mask", "write", "write", "", "goal", "read", "read", "", "goal", "bytes", "bytes",
+                "", "goal", "grid", "bare.vdb", "leaves", "tiles");
+    std::printf("%-22s %9s %9s %5s %-4s | %8s %8s %5s %-4s | %9s %9s %5s %-4s | %7s %9s %6s %6s\n",
+                "", "ours", "nrrd", "ratio", "<=1", "ours", "nrrd", "ratio", "<1", "ours", "nrrd",
+                "ratio", "<=1", "ms", "bytes", "", "");
 
     std::vector<Row> rows;
     {
@@ -138,12 +228,12 @@ int main(int argc, char** argv) {
             const Mask mask = Mask::fromBytes(bytes);
             if (mask.count() == 0) continue;  // painted over entirely
             rows.push_back(
-                measure(std::to_string(object.label) + "_" + object.name, mask, dir, runs));
-            print(rows.back());
+                measure(std::to_string(object.label) + "_" + object.name, mask, dir, runs, codecs));
         }
     }
     {
         const int64_t n = size;
+        const int bigRuns = std::min(runs, 5) | 1;
         Mask sphere({n, n, n});
         const double c = 0.5 * double(n - 1), r = double(n) * 200.0 / 512.0;
         for (int64_t z = 0; z < n; ++z)
@@ -155,23 +245,24 @@ int main(int argc, char** argv) {
                     if (dx * dx <= q) sphere.set(x, y, z, true);
                 }
             }
-        rows.push_back(measure("sphere_" + std::to_string(n), sphere, dir, std::max(3, runs / 2)));
-        print(rows.back());
+        rows.push_back(measure("sphere_" + std::to_string(n), sphere, dir, bigRuns, codecs));
         rows.push_back(measure("blobs_" + std::to_string(n), bench::blobMask(n, 0.2, 8, 7), dir,
-                               std::max(3, runs / 2)));
-        print(rows.back());
+                               bigRuns, codecs));
     }
 
-    double worstSize = 0, worstLoad = 0;
+    double worstWrite = 0, worstRead = 0, worstSize = 0;
+    std::string atWrite, atRead, atSize;
     for (const Row& r : rows) {
-        worstSize = std::max(worstSize, double(r.vdbBytes) / double(r.nrrdBytes));
-        worstLoad = std::max(worstLoad, r.loadMaskS / r.loadNrrdS);
+        if (r.writeRatio() > worstWrite) worstWrite = r.writeRatio(), atWrite = r.name;
+        if (r.readRatio() > worstRead) worstRead = r.readRatio(), atRead = r.name;
+        if (r.sizeRatio() > worstSize) worstSize = r.sizeRatio(), atSize = r.name;
     }
-    std::printf(
-        "\ngoal size <= nrrd: worst ratio %.3f (%s); goal load faster: worst ratio %.3f "
-        "(%s)\n",
-        worstSize, worstSize <= 1.0 ? "met" : "NOT met", worstLoad,
-        worstLoad < 1.0 ? "met" : "NOT met");
+    std::printf("\ngoal write no slower than nrrd: worst ratio %.3f (%s): %s\n", worstWrite,
+                atWrite.c_str(), worstWrite <= 1.0 ? "met" : "NOT met");
+    std::printf("goal read faster than nrrd:     worst ratio %.3f (%s): %s\n", worstRead,
+                atRead.c_str(), worstRead < 1.0 ? "met" : "NOT met");
+    std::printf("goal size no larger than nrrd:  worst ratio %.3f (%s): %s\n", worstSize,
+                atSize.c_str(), worstSize <= 1.0 ? "met" : "NOT met");
     fs::remove_all(dir);
     return 0;
 }

@@ -7,6 +7,8 @@ find_package(glm REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenSSL REQUIRED)
 find_package(ZLIB REQUIRED)
+# zstd (libzstd-dev ships a CMake config): the codec of the entry blobs (atlas/core/mask_grid.h).
+find_package(zstd 1.4 REQUIRED CONFIG)
 find_package(SQLite3 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)

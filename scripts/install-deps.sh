@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
     build-essential cmake ninja-build pkg-config git ca-certificates
-    libopenvdb-dev libboost-iostreams-dev libtbb-dev libblosc-dev zlib1g-dev
+    libopenvdb-dev libboost-iostreams-dev libtbb-dev libblosc-dev zlib1g-dev libzstd-dev
     libopenimageio-dev openimageio-tools
     libglm-dev libeigen3-dev
     libsqlite3-dev nlohmann-json3-dev libvalijson-dev libcli11-dev libssl-dev

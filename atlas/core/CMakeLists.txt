@@ -1,4 +1,5 @@
 cryoatlas_module(core
+    chunked_zstd.cpp
     error.h
     geometry.cpp
     hash.cpp
@@ -17,7 +18,7 @@ cryoatlas_module(core
 )
 target_link_libraries(cryoatlas_core
     PUBLIC glm::glm TBB::tbb nlohmann_json::nlohmann_json OpenVDB::openvdb
-    PRIVATE OpenSSL::Crypto ZLIB::ZLIB ${CMAKE_DL_LIBS})
+    PRIVATE OpenSSL::Crypto ZLIB::ZLIB zstd::libzstd_shared ${CMAKE_DL_LIBS})
 
 # OpenImageIO is loaded at run time from this plugin (see image_file.h for why), which lands
 # beside the executables so that they find it wherever the build tree is. Whatever links core

@@ -15,6 +15,7 @@
 #include <openvdb/io/Stream.h>
 #include <zlib.h>
 
+#include "atlas/core/chunked_zstd.h"
 #include "atlas/core/error.h"
 #include "atlas/core/hash.h"
 #include "atlas/core/parallel.h"
@@ -356,12 +357,12 @@ protected:
 // "has grid offsets", then the UUID as 36 characters (Archive::writeHeader).
 constexpr size_t kUuidOffset = 8 + 4 + 4 + 4 + 1;
 constexpr size_t kUuidChars = 36;
-// Inside the gzip container OpenVDB's own ZIP of the tile arrays would only hide redundancy from
-// the outer deflate, so the stream keeps just the active-value packing (measured smallest).
+// OpenVDB's own ZIP or Blosc reach only the internal nodes' tile arrays, which the active-value
+// packing already makes nearly empty for a mask, and would hide redundancy from the outer pass.
 constexpr uint32_t kVdbCompression = openvdb::io::COMPRESS_ACTIVE_MASK;
-// Level 9: at level 6 the phantom's thin skin shell is 1% above its gzip-6 dense NRRD, at level
-// 8 0.4% below; level 9 is 1.6% below, and below for every mask the bench measures.
-constexpr int kGzipLevel = 9;
+// The outer codec (the header says why): zstd level 9, one frame per 1 MiB of stream.
+constexpr int kZstdLevel = 9;
+constexpr size_t kZstdChunk = size_t(1) << 20;
 
 bool looksLikeUuid(const std::string& bytes) {
     if (bytes.size() < kUuidOffset + kUuidChars) return false;
@@ -397,59 +398,6 @@ std::string contentUuid(const std::string& bytes) {
 
 // zlib takes at most 4 GiB per call; feed it in pieces of 1 GiB.
 constexpr size_t kZlibPiece = size_t(1) << 30;
-// Parallel deflate (as pigz does): the stream is cut into fixed 1 MiB chunks, each deflated on
-// its own with the 32 KiB before it as the dictionary and ended by a sync flush (the last by
-// Z_FINISH), and the raw deflate pieces are concatenated into one gzip member. Chunks do not
-// depend on the thread count, so neither do the bytes; a stream under 1 MiB is plain deflate.
-constexpr size_t kDeflateChunk = size_t(1) << 20;
-constexpr size_t kDeflateWindow = size_t(1) << 15;
-
-std::string deflateChunk(const char* data, size_t size, const char* dict, size_t dictSize,
-                         bool last, const std::string& what) {
-    z_stream s{};
-    if (deflateInit2(&s, kGzipLevel, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK)
-        throw Error(what + ": zlib deflateInit2 failed");
-    if (dictSize) deflateSetDictionary(&s, reinterpret_cast<const Bytef*>(dict), uInt(dictSize));
-    std::string out(deflateBound(&s, uLong(size)) + 64, '\0');
-    s.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(data));
-    s.avail_in = uInt(size);
-    s.next_out = reinterpret_cast<Bytef*>(out.data());
-    s.avail_out = uInt(out.size());
-    const int rc = deflate(&s, last ? Z_FINISH : Z_SYNC_FLUSH);
-    const size_t n = s.total_out;
-    const bool ok = last ? rc == Z_STREAM_END : rc == Z_OK && s.avail_in == 0;
-    deflateEnd(&s);
-    if (!ok) throw Error(what + ": zlib deflate failed (" + zError(rc) + ")");
-    out.resize(n);
-    return out;
-}
-
-// One gzip member (RFC 1952) with a fixed header: no time stamp or name, XFL 2 (level 9),
-// OS 3 (Unix), so the bytes are the same on every machine. Threaded over chunks.
-std::string gzip(const std::string& in, const std::string& what) {
-    const size_t chunks = std::max<size_t>(1, (in.size() + kDeflateChunk - 1) / kDeflateChunk);
-    std::vector<std::string> parts(chunks);
-    parallelFor(0, int64_t(chunks), 1, [&](int64_t c) {
-        const size_t begin = size_t(c) * kDeflateChunk;
-        const size_t end = std::min(in.size(), begin + kDeflateChunk);
-        const size_t dict = std::min(begin, kDeflateWindow);
-        parts[size_t(c)] = deflateChunk(in.data() + begin, end - begin, in.data() + begin - dict,
-                                        dict, size_t(c) + 1 == chunks, what);
-    });
-    uLong crc = crc32(0L, Z_NULL, 0);
-    for (size_t pos = 0; pos < in.size(); pos += kZlibPiece)
-        crc = crc32(crc, reinterpret_cast<const Bytef*>(in.data() + pos),
-                    uInt(std::min(kZlibPiece, in.size() - pos)));
-    std::string out("\x1f\x8b\x08\x00\x00\x00\x00\x00\x02\x03", 10);
-    size_t total = out.size() + 8;
-    for (const std::string& p : parts) total += p.size();
-    out.reserve(total);
-    for (const std::string& p : parts) out += p;
-    const uint32_t trailer[2] = {uint32_t(crc), uint32_t(in.size() & 0xffffffffu)};
-    for (uint32_t v : trailer)
-        for (int i = 0; i < 4; ++i) out.push_back(char((v >> (8 * i)) & 0xffu));
-    return out;
-}
 
 // Inflates one gzip member; zlib checks its CRC-32 and length, so truncation and corruption are
 // caught here. Bytes after the member are an error too.
@@ -538,7 +486,7 @@ void writeMaskGrid(const openvdb::MaskGrid& grid, const std::filesystem::path& f
                     std::to_string(kUuidOffset) + ")");
     const std::string uuid = contentUuid(bytes);
     std::copy(uuid.begin(), uuid.end(), bytes.begin() + kUuidOffset);
-    bytes = gzip(bytes, file.string());
+    bytes = compressChunkedZstd(bytes, kZstdLevel, kZstdChunk, file.string());
 
     std::ofstream f(file, std::ios::binary | std::ios::trunc);
     if (!f) throw IoError(file.string() + ": cannot open the mask grid file for writing");
@@ -551,7 +499,12 @@ openvdb::MaskGrid::Ptr readMaskGrid(const std::filesystem::path& file,
                                     std::map<std::string, std::string>* metadata) {
     initializeOpenVdb();
     std::string bytes = readBytes(file);
-    if (isGzip(bytes)) {
+    if (isChunkedZstd(bytes)) {
+        bytes = decompressChunkedZstd(bytes, file.string());  // index CRC and frame checksums
+        if (!isVdbStream(bytes))
+            throw InputError(file.string() + ": the zstd frames do not hold an OpenVDB stream");
+    } else if (isGzip(bytes)) {
+        // The form written before the zstd container (.vdb.gz): still read.
         bytes = gunzip(bytes, file.string());  // CRC-checked
         if (!isVdbStream(bytes))
             throw InputError(file.string() + ": the gzip member does not hold an OpenVDB stream");
@@ -564,7 +517,8 @@ openvdb::MaskGrid::Ptr readMaskGrid(const std::filesystem::path& file,
                              bytes.substr(kUuidOffset, kUuidChars) + ")");
     } else {
         throw InputError(file.string() + ": not a mask grid file (" + std::to_string(bytes.size()) +
-                         " bytes, neither a gzip member nor an OpenVDB stream)");
+                         " bytes, neither a chunked zstd container, a gzip member nor an OpenVDB "
+                         "stream)");
     }
     openvdb::GridPtrVecPtr grids;
     openvdb::MetaMap::Ptr meta;

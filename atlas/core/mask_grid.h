@@ -10,26 +10,47 @@
 // costs its surface leaves plus a handful of tiles. Both directions run on TBB over fixed chunks
 // (core/parallel.h), and the result is identical for any thread count.
 //
-// Files: a .vdb.gz, i.e. one gzip member (RFC 1952) whose content is exactly an ordinary .vdb
-// stream (`gunzip -c entry.vdb.gz > entry.vdb && vdb_print entry.vdb`). Why the wrapper: OpenVDB
-// writes each MaskGrid leaf raw (its 64-byte value mask in the topology section, again in the
-// buffer section, plus its origin: 140 bytes) whatever the compression flags, because
-// COMPRESS_ZIP / BLOSC / ACTIVE_MASK only reach the internal nodes' tile arrays; a BoolGrid is
-// worse (a third 64-byte buffer), and the fixed ~10 KB of upper-node masks weighs on small
-// masks. So a bare .vdb is 2 to 5 times the gzip-6 dense uint8 NRRD of the same mask (measured
-// on the phantom's objects, spheres and noise blobs). Deflate at level 9 brings it below that
-// NRRD for every mask measured (bench/entry_blob.cpp; level 6 leaves the thin skin shell 1%
-// above it, and deflate's 32 KiB window cannot reach a leaf's second copy). Inside, the stream
-// keeps only COMPRESS_ACTIVE_MASK: its own ZIP would hide redundancy from the outer pass. The
-// price is the write: level 9 is slow on surface-rich masks (seconds for a 512^3 noise-blob
-// mask), so deflate runs in parallel over fixed chunks. readMaskGrid also takes a bare stream.
+// Files: the .vdb stream in a chunked zstd container (core/chunked_zstd.h): an index in a zstd
+// skippable frame, then one zstd frame per 1 MiB of stream, so the file is an ordinary zstd
+// stream whose content is exactly an ordinary .vdb stream (`zstd -dc BLOB > entry.vdb &&
+// vdb_print entry.vdb`). Why a wrapper at all: OpenVDB writes each MaskGrid leaf raw (its
+// 64-byte value mask in the topology section, again in the buffer section, plus its origin: 140
+// bytes) whatever the compression flags, because LeafNode<ValueMask>::writeTopology and
+// writeBuffers save the mask as is and only InternalNode::writeTopology goes through
+// io::writeCompressedValues; so COMPRESS_ZIP / BLOSC / ACTIVE_MASK reach only the internal
+// nodes' tile arrays. Measured (bench/entry_blob.cpp --codecs): COMPRESS_BLOSC leaves the bare
+// stream within 0.4% of COMPRESS_ACTIVE_MASK alone on the phantom's objects and the noise blobs
+// (3.7% smaller on the 512^3 sphere, whose 60k tiles it does reach), i.e. 1.8 to 4.9 times the
+// gzip-6 dense uint8 NRRD of the same mask; inside zstd it changes the size by at most 0.3%
+// either way. So the stream keeps only COMPRESS_ACTIVE_MASK (no Blosc needed to read it), and
+// the outer codec does the work.
+//
+// Why zstd level 9 in 1 MiB frames, and not the gzip-9 of earlier blobs: on the same streams
+// (ms = codec alone, 2 cores), gzip-9 took 106 ms for the thin skin shell (53.6 KB, 0.98 of its
+// NRRD) and 8.4 s single-threaded for the 512^3 noise blobs (2.01 MB, 0.80), which made the
+// write 2 to 3 times slower than the NRRD's. zstd by level, skin / noise blobs, bytes as a
+// fraction of the NRRD: 1: 0.97 / 0.91, 3: 0.86 / 0.88, 6: 0.77 / 0.80, 9: 0.71 / 0.78 in 8 ms
+// / 0.48 s, 12: 0.63 / 0.76 in 41 ms / 0.95 s, 19: 0.53 / 0.67 in 165 ms / 4.3 s. Level 9 is the
+// highest whose write stays far below the NRRD's on every mask measured (a quarter of it for
+// the skin, the worst case); at level 12 the skin's codec alone takes about half the NRRD's
+// whole write. Level 9 is also the lowest that is smaller than gzip-9 on all four masks with
+// most leaves (skin, fat: 27% and 22% smaller; sphere, blobs: 1% and 3%); on the small objects
+// it is up to 75 bytes larger, 40 of them the container's index and checksums, and still 0.1
+// to 0.42 of the NRRD. Frames of 1 MiB: the phantom's streams (under 300 KB) are one frame
+// each, a 512^3 mask's 2 to 10, compressed and decompressed in parallel; bigger frames saved
+// under 3% (4 MiB, or one frame for the whole stream) and give no parallelism. The price of
+// frames: no match crosses a frame boundary.
 //
 // Bytes are deterministic: OpenVDB's archive stamps every stream with a random UUID, and
 // writeMaskGrid replaces it with one derived from the SHA-256 of the rest of the stream; the
-// gzip header has no time stamp and the deflate chunks do not depend on threads. So the same
-// grid and metadata give the same file (the store names blobs by content hash), for a given
-// zlib and OpenVDB version. Truncated or corrupt files are caught before OpenVDB parses them:
-// by the gzip CRC-32 and length, or for a bare stream by its content UUID.
+// frames are fixed chunks compressed alone at a fixed level, so they do not depend on threads.
+// So the same grid and metadata give the same file (the store names blobs by content hash), for
+// a given libzstd and OpenVDB version. Truncated or corrupt files are caught before OpenVDB
+// parses them: by the container's CRC-32s (index and frames) and zstd's content checksums.
+//
+// Older blobs stay readable, told apart by their first bytes: a gzip member (1f 8b; the .vdb.gz
+// written before, checked by its CRC-32 and length) and a bare .vdb stream (OpenVDB's magic;
+// checked by its content UUID), beside the container (skippable-frame magic and tag).
 #pragma once
 
 #include <filesystem>
@@ -64,19 +85,20 @@ openvdb::MaskGrid::Ptr gridFromMask(const Mask& mask, bool threaded = true);
 Mask maskFromGrid(const openvdb::MaskGrid& grid, const Dims& dims, const Geometry& geometry,
                   bool threaded = true);
 
-/// Writes the grid as a gzip-wrapped .vdb stream (a .vdb.gz) with `metadata` as file-level
-/// string metadata. The bytes are a pure function of (grid, metadata): the archive UUID is
-/// derived from the content. The file is written in place (the caller does temp-file + fsync +
-/// rename). Throws IoError naming the file when it cannot be written. Deflate is threaded over
-/// fixed 1 MiB chunks of the stream, so the bytes do not depend on the thread count.
+/// Writes the grid as a .vdb stream in chunked zstd frames with `metadata` as file-level string
+/// metadata. The bytes are a pure function of (grid, metadata): the archive UUID is derived
+/// from the content. The file is written in place (the caller does temp-file + fsync + rename).
+/// Throws IoError naming the file when it cannot be written. zstd is threaded over fixed 1 MiB
+/// frames of the stream, so the bytes do not depend on the thread count.
 void writeMaskGrid(const openvdb::MaskGrid& grid, const std::filesystem::path& file,
                    const std::map<std::string, std::string>& metadata);
 
-/// Reads a file written by writeMaskGrid (or its gunzipped .vdb); fills `metadata` (when given)
-/// with the file-level metadata as strings. Throws IoError naming the file when it cannot be
-/// opened or read, InputError naming it when it is truncated, corrupt (gzip CRC, or the content
-/// UUID of a bare stream), not a mask grid file, or holds anything but one MaskGrid. No OpenVDB
-/// exception escapes. Single-threaded.
+/// Reads a file written by writeMaskGrid, an older .vdb.gz blob, or a bare .vdb stream (as
+/// `zstd -dc` or `gunzip -c` give it); fills `metadata` (when given) with the file-level metadata
+/// as strings. Throws IoError naming the file when it cannot be opened or read, InputError
+/// naming it when it is truncated, corrupt (the container's CRC-32s and zstd checksums, the
+/// gzip CRC, or the content UUID of a bare stream), not a mask grid file, or holds anything but
+/// one MaskGrid. No OpenVDB exception escapes. zstd frames are decompressed in parallel.
 openvdb::MaskGrid::Ptr readMaskGrid(const std::filesystem::path& file,
                                     std::map<std::string, std::string>* metadata = nullptr);
 

@@ -10,8 +10,10 @@
 
 #include <openvdb/io/File.h>
 #include <zlib.h>
+#include <zstd.h>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "atlas/core/chunked_zstd.h"
 #include "atlas/core/error.h"
 #include "atlas/core/mask.h"
 #include "atlas/core/mask_grid.h"
@@ -85,6 +87,83 @@ std::string gunzipBytes(const std::string& in) {
     out.resize(z.total_out);
     inflateEnd(&z);
     return out;
+}
+
+// Test-side gzip of a whole stream as one member (zlib directly): a blob of the old form.
+std::string gzipBytes(const std::string& in, int level) {
+    z_stream z{};
+    EXPECT_EQ(deflateInit2(&z, level, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY), Z_OK);
+    std::string out(deflateBound(&z, uLong(in.size())) + 64, '\0');
+    z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(in.data()));
+    z.avail_in = uInt(in.size());
+    z.next_out = reinterpret_cast<Bytef*>(out.data());
+    z.avail_out = uInt(out.size());
+    EXPECT_EQ(deflate(&z, Z_FINISH), Z_STREAM_END);
+    out.resize(z.total_out);
+    deflateEnd(&z);
+    return out;
+}
+
+// Test-side zstd decoding of the whole file, as `zstd -dc` does it (libzstd directly: it skips
+// the index, a skippable frame, and concatenates the frames' contents).
+std::string zstdDecompressBytes(const std::string& in) {
+    std::string out(in.size() * 64 + (size_t(4) << 20), '\0');
+    const size_t n = ZSTD_decompress(out.data(), out.size(), in.data(), in.size());
+    EXPECT_FALSE(ZSTD_isError(n)) << ZSTD_getErrorName(n);
+    out.resize(ZSTD_isError(n) ? 0 : n);
+    return out;
+}
+
+uint32_t u32At(const std::string& b, size_t at) {
+    uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v |= uint32_t(uint8_t(b[at + size_t(i)])) << (8 * i);
+    return v;
+}
+
+// End offsets of the zstd frames of a blob, from its index (layout in chunked_zstd.h).
+std::vector<size_t> frameEnds(const std::string& blob) {
+    const size_t payload = u32At(blob, 4), frames = u32At(blob, 8 + 24);
+    std::vector<size_t> ends;
+    size_t at = 8 + payload;
+    for (size_t i = 0; i < frames; ++i) ends.push_back(at += u32At(blob, 8 + 28 + 8 * i));
+    return ends;
+}
+
+std::string fromHex(const std::string& hex) {
+    std::string out;
+    for (size_t i = 0; i + 1 < hex.size(); i += 2)
+        out.push_back(char(std::stoi(hex.substr(i, 2), nullptr, 16)));
+    return out;
+}
+
+// A blob written by the writer before the zstd container (a one-member .vdb.gz from the
+// parallel deflate at level 9), kept byte for byte: the mask of oldBlobMask() with metadata
+// {"cryoatlas:entry": "old_blob"}.
+const char* const kOldGzipBlobHex =
+    "1f8b0800000000000203ed94bf6fd34014c79d266d2c548811030b523a2305b5495a288b23c4ca444162b22e"
+    "ce055975ec123b2199927f858d85ff211b2b2b9b1724462f4819a284f76c9fe318dafc5425c4fbb4a7effd78"
+    "f79eeff2ee1dbd78f956023c6877a490cc53c61be70dbd5caa9c96f5d2b3fa49b574ae378f4b279532e3ecf4"
+    "ecb8d96c64c0b0004d6ff76de69acc79ce2db7dd3f8029c76d1bd67b197ab6d9d0eaa65d47e31cb416732e71"
+    "d3459b730d07daa956d52a18f45314bcfa38d4cf4f42dd839687b68fb1208c338f80d31debd2b23f5a77a1db"
+    "344caed5eb760f3cf7d0bccbf58a71089d87d01e40bb0f2d6569580b96fb5144fc604558ea76ebaacd1dc7b0"
+    "ad7970f4c374d7e8f2a32e333bdcb927cc5bbca5d5fb2e77d09961b96755bc0aef4b2e384fecb56bf7b809be"
+    "3b96bb60f8fd203c389a5bacc5e721c50de2315eebcce4176d66392673f92b76156e7a378a6eb116ea61a49e"
+    "1aeacf48a525f352ed4dc02f75d14ea93dfafa01fe27d1f85ba4be1adaff88e73392c8266991f49820088220"
+    "088220088220088220088220088220088220887f902cfc2d5bcf2e59cfd13512c4ffc07014c8c8f303f1c7e3"
+    "35cb4d3e907ca11848515557dde901181c42fabe3794c6087656a400607008592c16b2928a60273cc60443f8"
+    "e309e8d01b878ac36942a3796117efc3630c3044511d80660b6aa8389c25349a1776e1be090207994ca7a063"
+    "7f3a0d3ad7aab013fb06081c64309b81aac5d92ce85cabc24eec13f7334aa997d2f47a9a7c4a0b294daf2789"
+    "f328caab38cf5624cea328afe23c5b01914722af449ead8ac823915722cf6e81bddb7fbfabbd65790d2f37bd"
+    "6b79cd2fbae18d07bee479ba6dfcdee53f536fe3b72f27ee6bdb3a90389fb46d4d9017ef6babfa803e941dd5"
+    "0ae14bde41dd5076584394c4f76d5b4f92e7dbb6b6287ff91d37ad334aa2fd06a946e380a82e0000";
+
+Mask oldBlobMask() {
+    Mask m({24, 20, 18});
+    test::paintSphere(m, {11.5, 9.25, 8.0}, 7.5);
+    m.set(23, 19, 17, true);
+    m.geometry().spacing = {0.5, 0.75, 2.0};
+    m.geometry().origin = {-100.0, 20.0, 3.5};
+    return m;
 }
 
 class MaskGridFiles : public ::testing::Test {
@@ -273,13 +352,13 @@ TEST_F(MaskGridFiles, SameBytesForAnyThreadCountAndEveryWrite) {
     Mask m = randomMask({90, 70, 50}, 0.1, 5);
     Mask s = sphereMask({150, 140, 130}, {70.5, 69, 66}, 55);
     s.geometry().spacing = {0.33, 0.33, 1.0};
-    // Every block a leaf: a 2.3 MB stream, so deflate runs over several 1 MiB chunks.
+    // Every block a leaf: a 2.3 MB stream, so zstd runs over several 1 MiB frames.
     Mask big = randomMask({256, 256, 128}, 0.3, 6);
     for (const Mask* mask : {&m, &s, &big}) {
         std::vector<std::string> files;
         const std::map<std::string, std::string> meta{{"entry", "liver"}, {"version", "3"}};
         auto write = [&](bool threaded) {
-            const fs::path p = mDir / ("m" + std::to_string(files.size()) + ".vdb.gz");
+            const fs::path p = mDir / ("m" + std::to_string(files.size()) + ".vdb.zst");
             writeMaskGrid(*gridFromMask(*mask, threaded), p, meta);
             files.push_back(readFile(p));
         };
@@ -295,8 +374,8 @@ TEST_F(MaskGridFiles, SameBytesForAnyThreadCountAndEveryWrite) {
         }
         for (const std::string& f : files) EXPECT_EQ(f, files.front());
         // Read and write again: still the same bytes.
-        const fs::path again = mDir / "again.vdb.gz";
-        writeMaskGrid(*readMaskGrid(mDir / "m0.vdb.gz"), again, meta);
+        const fs::path again = mDir / "again.vdb.zst";
+        writeMaskGrid(*readMaskGrid(mDir / "m0.vdb.zst"), again, meta);
         EXPECT_EQ(readFile(again), files.front());
     }
 }
@@ -305,7 +384,7 @@ TEST_F(MaskGridFiles, WriteReadRoundTripKeepsBitsTransformAndMetadata) {
     Mask m = sphereMask({77, 65, 33}, {40, 30, 16}, 20);
     m.geometry().spacing = {0.33, 0.33, 1.0};
     m.geometry().origin = {1e6, 1e6, -1e6};
-    const fs::path p = mDir / "entry.vdb.gz";
+    const fs::path p = mDir / "entry.vdb.zst";
     const std::map<std::string, std::string> meta{{"cryoatlas:entry", "kidney_left"},
                                                   {"cryoatlas:mask_hash", hashMask(m)}};
     const auto grid = gridFromMask(m);
@@ -322,7 +401,7 @@ TEST_F(MaskGridFiles, WriteReadRoundTripKeepsBitsTransformAndMetadata) {
 }
 
 TEST_F(MaskGridFiles, BadFilesAreClearErrorsNamingTheFile) {
-    const fs::path good = mDir / "good.vdb.gz";
+    const fs::path good = mDir / "good.vdb.zst";
     writeMaskGrid(*gridFromMask(sphereMask({64, 64, 64}, {31, 33, 30}, 25)), good, {});
     const std::string bytes = readFile(good);
     ASSERT_GT(bytes.size(), 100u);
@@ -338,10 +417,10 @@ TEST_F(MaskGridFiles, BadFilesAreClearErrorsNamingTheFile) {
             EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos) << e.what();
         }
     };
-    expectError(mDir / "missing.vdb.gz", true);
+    expectError(mDir / "missing.vdb.zst", true);
     expectError(mDir, true);  // a directory
 
-    const fs::path bad = mDir / "bad.vdb.gz";
+    const fs::path bad = mDir / "bad.vdb.zst";
     for (size_t keep :
          {size_t(0), size_t(1), size_t(10), bytes.size() / 2, bytes.size() - 8, bytes.size() - 1}) {
         writeFile(bad, bytes.substr(0, keep));
@@ -358,14 +437,140 @@ TEST_F(MaskGridFiles, BadFilesAreClearErrorsNamingTheFile) {
     expectError(bad, false);
     writeFile(bad, std::string(4096, 'x'));
     expectError(bad, false);
+
+    // Every single-byte change anywhere in a blob (index, frame headers, blocks, checksums) is
+    // caught before OpenVDB parses the stream, even where zstd's decoder would give back the
+    // same content (a changed but unused Huffman weight, say): the index has each frame's CRC.
+    writeMaskGrid(*gridFromMask(oldBlobMask()), good, {});
+    const std::string small = readFile(good);
+    // Every byte of the index and the frame header, then every third (the reads go through
+    // files, which is slow on a loaded disk).
+    for (size_t at = 0; at < small.size(); at += at < 96 ? 1 : 3) {
+        std::string corrupt = small;
+        corrupt[at] = char(corrupt[at] ^ (at % 2 ? 0x01 : 0x80));
+        writeFile(bad, corrupt);
+        expectError(bad, false);
+    }
+}
+
+TEST_F(MaskGridFiles, BlobsCutAtAFrameBoundaryAreRefused) {
+    // Every block a leaf: a 2.3 MB stream, three zstd frames, each of which is valid alone.
+    const fs::path good = mDir / "big.vdb.zst", bad = mDir / "bad.vdb.zst";
+    writeMaskGrid(*gridFromMask(randomMask({256, 256, 128}, 0.3, 6)), good, {});
+    const std::string bytes = readFile(good);
+    const std::vector<size_t> ends = frameEnds(bytes);
+    ASSERT_EQ(ends.size(), 3u);
+    ASSERT_EQ(ends.back(), bytes.size());
+    for (size_t keep : {ends[0], ends[1], ends[1] + 1}) {
+        writeFile(bad, bytes.substr(0, keep));
+        EXPECT_THROW(readMaskGrid(bad), InputError) << keep;
+    }
+    // A frame repeated, or two frames swapped, with the index unchanged.
+    const size_t start = 8 + u32At(bytes, 4);
+    const std::string f0 = bytes.substr(start, ends[0] - start);
+    const std::string f1 = bytes.substr(ends[0], ends[1] - ends[0]);
+    writeFile(bad, bytes + f1);
+    EXPECT_THROW(readMaskGrid(bad), InputError);
+    const std::string swapped = bytes.substr(0, start) + f1 + f0 + bytes.substr(ends[1]);
+    ASSERT_EQ(swapped.size(), bytes.size());
+    writeFile(bad, swapped);
+    EXPECT_THROW(readMaskGrid(bad), InputError);
+}
+
+TEST_F(MaskGridFiles, OldGzipBlobsStayReadable) {
+    // Written by the old writer, byte for byte.
+    const fs::path old = mDir / "old.vdb.gz";
+    const std::string oldBytes = fromHex(kOldGzipBlobHex);
+    ASSERT_EQ(uint8_t(oldBytes[0]), 0x1f);
+    writeFile(old, oldBytes);
+    const Mask expected = oldBlobMask();
+    std::map<std::string, std::string> meta;
+    const auto grid = readMaskGrid(old, &meta);
+    EXPECT_EQ(meta, (std::map<std::string, std::string>{{"cryoatlas:entry", "old_blob"}}));
+    EXPECT_TRUE(maskFromGrid(*grid, expected.dims(), expected.geometry()).sameBits(expected));
+    EXPECT_EQ(grid->transform(), *transformFromGeometry(expected.geometry()));
+    // Its content is a bare stream with a content UUID, which is read too.
+    const fs::path bare = mDir / "old.vdb";
+    writeFile(bare, gunzipBytes(oldBytes));
+    EXPECT_TRUE(maskFromGrid(*readMaskGrid(bare), expected.dims(), {}).sameBits(expected));
+    // Rewritten, it is the new form, and the same grid.
+    const fs::path now = mDir / "now.vdb.zst";
+    writeMaskGrid(*grid, now, meta);
+    EXPECT_TRUE(isChunkedZstd(readFile(now)));
+    EXPECT_TRUE(maskFromGrid(*readMaskGrid(now), expected.dims(), {}).sameBits(expected));
+    // Its corruption is still caught, by the gzip CRC-32.
+    std::string corrupt = oldBytes;
+    corrupt[oldBytes.size() / 2] = char(corrupt[oldBytes.size() / 2] ^ 0x10);
+    writeFile(old, corrupt);
+    EXPECT_THROW(readMaskGrid(old), InputError);
+    writeFile(old, oldBytes.substr(0, oldBytes.size() - 4));
+    EXPECT_THROW(readMaskGrid(old), InputError);
+
+    // A multi-megabyte stream gzipped whole (as `gzip -9` would) is read too.
+    const Mask big = randomMask({256, 256, 128}, 0.3, 6);
+    writeMaskGrid(*gridFromMask(big), now, {});
+    writeFile(old, gzipBytes(zstdDecompressBytes(readFile(now)), 9));
+    EXPECT_TRUE(maskFromGrid(*readMaskGrid(old), big.dims(), {}).sameBits(big));
+}
+
+TEST_F(MaskGridFiles, TheThreeFormsAreToldApartByTheirMagic) {
+    const Mask m = sphereMask({70, 60, 50}, {35, 30, 25}, 20);
+    const fs::path blob = mDir / "m.vdb.zst", gz = mDir / "m.vdb.gz", bare = mDir / "m.vdb";
+    writeMaskGrid(*gridFromMask(m), blob, {{"k", "v"}});
+    const std::string bytes = readFile(blob);
+    // The index: a zstd skippable frame (magic 0x184D2A5C) holding the tag "CRYOZSTD".
+    EXPECT_EQ(u32At(bytes, 0), 0x184D2A5Cu);
+    EXPECT_EQ(bytes.substr(8, 8), "CRYOZSTD");
+    EXPECT_EQ(u32At(bytes, 8 + u32At(bytes, 4)), uint32_t(ZSTD_MAGICNUMBER));
+    const std::string stream = zstdDecompressBytes(bytes);
+    writeFile(bare, stream);
+    writeFile(gz, gzipBytes(stream, 6));
+    for (const fs::path& p : {blob, gz, bare}) {
+        std::map<std::string, std::string> meta;
+        EXPECT_TRUE(maskFromGrid(*readMaskGrid(p, &meta), m.dims(), {}).sameBits(m)) << p;
+        EXPECT_EQ(meta.at("k"), "v") << p;
+    }
+    // A zstd stream that is not ours (no index) is refused, naming the file.
+    std::string plain(ZSTD_compressBound(stream.size()), '\0');
+    plain.resize(ZSTD_compress(plain.data(), plain.size(), stream.data(), stream.size(), 3));
+    writeFile(bare, plain);
+    try {
+        readMaskGrid(bare);
+        ADD_FAILURE() << "a plain zstd stream was accepted";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(bare.string()), std::string::npos) << e.what();
+    }
+}
+
+TEST(ChunkedZstd, RoundTripsAnySizeWithBytesIndependentOfThreads) {
+    std::mt19937_64 rng(11);
+    for (size_t size : {size_t(0), size_t(1), size_t(1023), size_t(1024), size_t(1025),
+                        size_t(5000), size_t(64 * 1024 + 7)}) {
+        std::string content(size, '\0');
+        for (char& c : content) c = char(rng() % 7);  // compressible, not trivially
+        const std::string serial = compressChunkedZstd(content, 9, 1024, "t", false);
+        {
+            ThreadLimit two(2);
+            EXPECT_EQ(compressChunkedZstd(content, 9, 1024, "t", true), serial) << size;
+        }
+        EXPECT_TRUE(isChunkedZstd(serial));
+        EXPECT_EQ(u32At(serial, 8 + 24), (size + 1023) / 1024) << "frames";
+        EXPECT_EQ(decompressChunkedZstd(serial, "t", false), content) << size;
+        EXPECT_EQ(decompressChunkedZstd(serial, "t", true), content) << size;
+        EXPECT_EQ(zstdDecompressBytes(serial), content) << size;
+    }
+    EXPECT_THROW(compressChunkedZstd("x", 0, 1024, "t"), UsageError);
+    EXPECT_THROW(compressChunkedZstd("x", ZSTD_maxCLevel() + 1, 1024, "t"), UsageError);
+    EXPECT_THROW(compressChunkedZstd("x", 3, 1000, "t"), UsageError);
+    EXPECT_THROW(decompressChunkedZstd("not a container", "t"), InputError);
 }
 
 TEST_F(MaskGridFiles, BareVdbStreamsAreReadAndCheckedByTheirUuid) {
     const Mask m = sphereMask({40, 40, 40}, {20, 20, 20}, 12);
     const auto grid = gridFromMask(m);
-    const fs::path gz = mDir / "entry.vdb.gz", bare = mDir / "entry.vdb";
-    writeMaskGrid(*grid, gz, {{"k", "v"}});
-    const std::string stream = gunzipBytes(readFile(gz));
+    const fs::path blob = mDir / "entry.vdb.zst", bare = mDir / "entry.vdb";
+    writeMaskGrid(*grid, blob, {{"k", "v"}});
+    const std::string stream = zstdDecompressBytes(readFile(blob));
     ASSERT_GT(stream.size(), 64u);
     writeFile(bare, stream);
     std::map<std::string, std::string> meta;
