@@ -84,7 +84,7 @@ VersionRecord Atlas::appendVersion(const CommitRequest& rq, VersionKind kind, co
         onSource.geometry() = src.geometry;
         maskHash = hashMask(onSource);
         stats = maskStats(onSource);
-        temp.emplace(mBlobs->newTemp(".vdb.gz"));
+        temp.emplace(mBlobs->newTemp(".vdb.zst"));
         writeMaskGrid(*gridFromMask(onSource), temp->path(),
                       {{"cryoatlas.maskHash", maskHash}, {"cryoatlas.dims", dimsText(src.dims)}});
     }
