@@ -18,6 +18,10 @@ glm::dmat4 Geometry::worldFromVoxel() const { return registration * scannerFromV
 
 glm::dmat4 Geometry::voxelFromWorld() const { return glm::inverse(worldFromVoxel()); }
 
+double Geometry::voxelVolumeMm3() const {
+    return std::abs(glm::determinant(glm::dmat3(worldFromVoxel())));
+}
+
 static bool finite(const glm::dmat4& m) {
     for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 4; ++r)

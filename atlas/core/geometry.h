@@ -28,6 +28,8 @@ struct Geometry {
     glm::dmat4 worldFromVoxel() const;
     /// Voxel index from world mm (inverse of worldFromVoxel).
     glm::dmat4 voxelFromWorld() const;
+    /// The world volume of one voxel in mm^3: |det| of its world axes (registration included).
+    double voxelVolumeMm3() const;
     /// Throws InputError (naming `what`) unless spacing is finite and positive, origin finite,
     /// direction orthonormal-ish and invertible, and registration finite and invertible.
     void validate(const std::string& what) const;

@@ -50,8 +50,7 @@ MaskStats maskStats(const Mask& mask, bool threaded) {
     MaskStats s;
     s.voxels = p.voxels;
     const glm::dmat4 w = mask.geometry().worldFromVoxel();
-    const double voxelVolume = std::abs(glm::determinant(glm::dmat3(w)));
-    s.volumeMm3 = double(p.voxels) * voxelVolume;
+    s.volumeMm3 = double(p.voxels) * mask.geometry().voxelVolumeMm3();
     s.empty = p.voxels == 0;
     if (s.empty) return s;
     s.minVoxel = p.lo;
