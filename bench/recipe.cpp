@@ -1,8 +1,10 @@
-// A whole recipe on a Visible-Human-head-sized colour volume: classify (one fitted ellipsoid),
-// open r = 1, connected components, pick by seed, on the 512 x 512 x 250 phantom. Goals: <= 1 s
-// on 2 cores, and peak memory <= 2x the RGB volume. The phantom is generated in a child process
-// and handed over as a raw NRRD file, so this process's peak resident size (getrusage) holds
-// only the volume, the recipe's working set and the program itself. Median of 5 runs.
+// A whole recipe of 8 steps, as a curator writes one, on a Visible-Human-head-sized colour
+// volume (the 512 x 512 x 250 phantom): classify (one ellipsoid fitted to three outlines), a
+// region box, open, keep the seeded component, fill its holes, close, grow by a 1 mm margin, and
+// a brush correction. Goals: <= 250 ms on 2 cores, and peak memory <= 2x the RGB volume. The
+// phantom is generated in a child process and handed over as a raw NRRD file, so this process's
+// peak resident size (getrusage) holds only the volume, the recipe's working set and the program
+// itself. Median of 5 runs, with each step's median.
 //   bench_recipe [--threads N]
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -83,18 +85,30 @@ int main(int argc, char** argv) {
                         obj["centre"][2].get<double>()};
     const glm::dvec3 c = glm::dvec3(g.voxelFromWorld() * glm::dvec4(centreMm, 1.0));
     const int64_t cx = std::llround(c.x), cy = std::llround(c.y), cz = std::llround(c.z);
-    segment::Recipe r;
-    r.object = "muscle_back_left";
-    r.source = {"rgb", hashVolume(rgb)};
-    segment::ColourClassSpec cls;
-    cls.f = 3.0;
-    for (int64_t dz : {-20, 0, 20})
-        cls.outlines.push_back({cz + dz,
-                                {{cx - 8.5, cy - 4.5}, {cx + 8.5, cy - 4.5}, {cx + 8.5, cy + 4.5},
-                                 {cx - 8.5, cy + 4.5}}});
-    r.classes.push_back(cls);
-    r.morphology.push_back({segment::MorphologyOp::Open, segment::StructuringElement{}});
-    r.components = segment::ComponentChoice::bySeeds({{cx, cy, cz}}, segment::Connectivity::Face6);
+    auto square = [&](int64_t dz) {
+        return nlohmann::json{{"axis", "z"},
+                              {"slice", cz + dz},
+                              {"polygon", {{cx - 8.5, cy - 4.5}, {cx + 8.5, cy - 4.5},
+                                           {cx + 8.5, cy + 4.5}, {cx - 8.5, cy + 4.5}}}};
+    };
+    const nlohmann::json doc = {
+        {"format", "cryoatlas-recipe-2"},
+        {"object", "muscle_back_left"},
+        {"source", {{"name", "rgb"}, {"hash", hashVolume(rgb)}}},
+        {"steps",
+         {{{"op", "classify"},
+           {"ellipsoids", {{"classes", {{{"f", 3.0}, {"outlines", {square(-20), square(0), square(20)}}}}}}}},
+          {{"op", "region"},
+           {"box", {{"min", {cx - 60, cy - 40, cz - 80}}, {"max", {cx + 60, cy + 40, cz + 80}}}}},
+          {{"op", "open"}, {"radius", 1}},
+          {{"op", "components"}, {"select", "seeds"}, {"connectivity", 6}, {"seeds", {{cx, cy, cz}}}},
+          {{"op", "fill-holes"}},
+          {{"op", "close"}, {"radius", 1}},
+          {{"op", "margin"}, {"distance", 1.0}},
+          {{"op", "edit"},
+           {"mode", "add"},
+           {"brush", {{"radius", 2.0}, {"points", {{cx, cy, cz}, {cx + 4, cy, cz + 4}}}}}}}}};
+    const segment::Recipe r = segment::recipeFromJson(doc, "the benchmark's recipe");
 
     OneSource resolver(std::move(rgb));
     segment::RecipeResult last;
@@ -106,15 +120,16 @@ int main(int argc, char** argv) {
         steps.push_back(s);
     });
     const double peak = peakMiB();
-    std::printf("whole recipe on the 512x512x250 RGB phantom (%.0f MiB), %d thread(s), median of 5\n",
+    std::printf("8-step recipe on the 512x512x250 RGB phantom (%.0f MiB), %d thread(s), median of 5\n",
                 volumeMiB, ThreadLimit::current());
     for (size_t i = 0; i < last.steps.size(); ++i) {
         std::vector<double> v;
         for (const auto& s : steps) v.push_back(s[i]);
         std::sort(v.begin(), v.end());
-        std::printf("  %-20s %8.1f ms\n", last.steps[i].step.c_str(), v[v.size() / 2] * 1e3);
+        std::printf("  [%zu] %-34s %8.1f ms %10lld voxels\n", i, last.steps[i].step.c_str(),
+                    v[v.size() / 2] * 1e3, static_cast<long long>(last.steps[i].voxels));
     }
-    std::printf("  total                %8.1f ms   (goal <= 1000 ms)  -> %lld voxels, %lld components\n",
+    std::printf("  total %8.1f ms   (goal <= 250 ms)  -> %lld voxels, %lld components before the choice\n",
                 total * 1e3, static_cast<long long>(last.stats.voxels),
                 static_cast<long long>(last.componentCount));
     std::printf("peak resident %.0f MiB = %.2fx the RGB volume (goal <= 2x); before loading %.0f MiB\n",

@@ -440,14 +440,19 @@ int main(int argc, char** argv) {
         segment::Recipe recipe = segment::readRecipe(
             std::string(CRYOATLAS_SOURCE_DIR) + "/examples/phantom/" + organ.name + ".recipe.json");
         std::vector<render::Quadric> qs;
-        for (segment::ColourClassSpec& cls : recipe.classes) {
-            for (segment::Outline& o : cls.outlines)
-                o.z = std::clamp<int64_t>(std::llround((double(o.z) + 0.5) * z128 / z144 - 0.5), 0,
-                                          options.size[2] - 1);
-            const auto fit =
-                segment::fitEllipsoid(segment::collectSamples(phantom.rgb, cls.outlines), cls.f);
-            const segment::Ellipsoid& e = fit.ellipsoid;
-            qs.push_back({e.centre(), e.inverseCovariance(), e.scale() * e.scale()});
+        for (segment::RecipeStep& step : recipe.steps) {
+            auto* classify = std::get_if<segment::ClassifyStep>(&step);
+            if (!classify) continue;
+            for (segment::ColourClassSpec& cls : classify->classes) {
+                for (segment::Outline& o : cls.outlines)  // z outlines, rescaled to this grid
+                    o.plane.index = std::clamp<int64_t>(
+                        std::llround((double(o.plane.index) + 0.5) * z128 / z144 - 0.5), 0,
+                        options.size[2] - 1);
+                const auto fit =
+                    segment::fitEllipsoid(segment::collectSamples(phantom.rgb, cls.outlines), cls.f);
+                const segment::Ellipsoid& e = fit.ellipsoid;
+                qs.push_back({e.centre(), e.inverseCovariance(), e.scale() * e.scale()});
+            }
         }
         sceneObjects.push_back(&*it);
         grids.push_back(gridFromMask(mask));

@@ -5,7 +5,12 @@
 
 #include "atlas/core/error.h"
 #include "atlas/core/hash.h"
+#include "segment/fill_holes.h"
+#include "segment/mask_resample.h"
+#include "segment/region_shape.h"
 #include "segment/samples.h"
+#include "segment/slice_interpolation.h"
+#include "segment/smoothing.h"
 
 namespace cryoatlas::segment {
 
@@ -25,10 +30,258 @@ bool sameEllipsoid(const Ellipsoid& a, const Ellipsoid& b) {
     return near(a.scale(), b.scale());
 }
 
-void requireSameGrid(const Mask& a, const Mask& b, const std::string& what) {
-    if (a.dims() != b.dims())
-        throw InputError(what + " is on a " + formatDims(b.dims()) + " grid, the source on " +
-                         formatDims(a.dims()));
+std::string entryName(const EntryRef& e) { return e.name + "@" + std::to_string(e.version); }
+
+/// The state a run carries from step to step.
+class Run {
+public:
+    Run(const Recipe& recipe, RecipeResolver& resolver, const RunOptions& options, RecipeResult& out)
+        : mRecipe(recipe), mResolver(resolver), mThreaded(options.threaded), mOut(out),
+          mSource(resolver.source(recipe.source)), mGeometry(geometryOf(mSource)),
+          mDims(dimsOf(mSource)) {
+        mOut.mask = Mask(mDims, mGeometry);
+    }
+
+    /// Runs steps[i]; `next` is the step after it (or null), for work it lets this one skip.
+    void step(size_t i, const RecipeStep* next) {
+        mIndex = i;
+        mNext = next;
+        mNote.clear();
+        std::visit(*this, mRecipe.steps[i]);
+        mOut.mask.geometry() = mGeometry;
+    }
+    const std::string& note() const { return mNote; }
+
+    void operator()(const ClassifyStep& s) {
+        std::optional<VoxelBox> within = boxOfNextRegion();
+        Mask c;
+        switch (s.kind) {
+            case ClassifyStep::Kind::Ellipsoids: c = classifyColour(s, within); break;
+            case ClassifyStep::Kind::Threshold: {
+                if (voxelTypeOf(mSource) == VoxelType::Rgb8)
+                    throw InputError("a threshold classifies a scalar, but source '" +
+                                     mRecipe.source.name + "' is colour; use ellipsoids");
+                c = classifyThreshold(mSource, s.threshold, within, mThreaded);
+                break;
+            }
+            case ClassifyStep::Kind::Imported: {
+                c = mResolver.importedMask(s.imported, mSource, mRecipe.source.name);
+                if (c.dims() != mDims)
+                    throw InputError("imported " + s.imported.file + " is on a " +
+                                     formatDims(c.dims()) + " grid, the source on " +
+                                     formatDims(mDims));
+                break;
+            }
+        }
+        c.geometry() = mGeometry;
+        switch (s.mode) {
+            case CombineMode::Replace: mOut.mask = std::move(c); break;
+            case CombineMode::Union: combineInPlace(mOut.mask, c, LogicalOp::Union, mThreaded); break;
+            case CombineMode::Intersect:
+                combineInPlace(mOut.mask, c, LogicalOp::Intersect, mThreaded);
+                break;
+            case CombineMode::Subtract:
+                combineInPlace(mOut.mask, c, LogicalOp::Subtract, mThreaded);
+                break;
+        }
+    }
+
+    void operator()(const RegionStep& s) {
+        switch (s.kind) {
+            case RegionStep::Kind::VoxelBox:
+                mRegion = voxelBoxRegion(mDims, mGeometry, s.voxelMin, s.voxelMax);
+                break;
+            case RegionStep::Kind::WorldBox: mRegion = worldBoxRegion(mDims, mGeometry, s.a, s.b); break;
+            case RegionStep::Kind::Sphere:
+                mRegion = sphereRegion(mDims, mGeometry, s.a, s.radius);
+                break;
+            case RegionStep::Kind::Cylinder:
+                mRegion = cylinderRegion(mDims, mGeometry, s.a, s.b, s.radius);
+                break;
+            case RegionStep::Kind::Inside: mRegion = entryOnGrid(s.inside); break;
+        }
+        combineInPlace(mOut.mask, *mRegion, LogicalOp::Intersect, mThreaded);
+    }
+
+    void operator()(const MorphologyStep& s) {
+        mOut.mask = applyMorphology(mOut.mask, s.op, s.element, mThreaded);
+    }
+    void operator()(const MarginStep& s) { mOut.mask = marginMask(mOut.mask, s.distanceMm, mThreaded); }
+    void operator()(const HollowStep& s) {
+        mOut.mask = hollowMask(mOut.mask, s.thicknessMm, s.side, mThreaded);
+    }
+    void operator()(const FillHolesStep& s) {
+        const Mask* region = mRegion ? &*mRegion : nullptr;
+        mOut.mask = s.axis ? fillHolesPerSlice(mOut.mask, *s.axis, s.background, region, mThreaded)
+                           : fillHoles(mOut.mask, s.background, region, mThreaded);
+    }
+
+    void operator()(const ComponentsStep& s) {
+        ComponentChoice choice = s.choice;
+        if (s.minVolumeMm3) {
+            // The smallest voxel count whose volume reaches the given one (1e-9 relative slack so
+            // a volume of exactly n voxels means n).
+            const double v = mGeometry.voxelVolumeMm3();
+            const double n = std::ceil(*s.minVolumeMm3 / v * (1 - 1e-9));
+            choice.minimumSize = int64_t(std::clamp(n, 1.0, 9.0e18));
+        }
+        ComponentSelection sel = selectComponentsCounted(mOut.mask, choice, mThreaded);
+        mOut.mask = std::move(sel.mask);
+        mOut.componentCount = sel.componentCount;
+    }
+
+    void operator()(const SmoothStep& s) {
+        if (s.method == SmoothStep::Method::Gaussian)
+            mOut.mask = gaussianMask(mOut.mask, s.sigmaMm, mThreaded);
+        else
+            mOut.mask = medianMask(mOut.mask, medianRadius(s.radius, s.unit, mGeometry.spacing),
+                                   mThreaded);
+    }
+
+    void operator()(const LogicalStep& s) {
+        const Mask other = entryOnGrid(s.entry);
+        combineInPlace(mOut.mask, other, s.op, mThreaded);
+    }
+
+    void operator()(const EditStep& s) {
+        if (s.kind == EditStep::Kind::Polygon) {
+            const Mask slice = rasterizePolygon(s.polygon, s.plane, mDims, "polygon");
+            Mask current = extractSlice(mOut.mask, s.plane);
+            combineInPlace(current, slice, s.mode == EditMode::Add ? LogicalOp::Union : LogicalOp::Subtract,
+                           false);
+            insertSlice(mOut.mask, s.plane, current);
+            return;
+        }
+        BrushStroke stroke = s.brush;
+        if (s.brushInMm) {
+            const glm::dmat4 voxelFromWorld = mGeometry.voxelFromWorld();
+            for (glm::dvec3& p : stroke.points) p = glm::dvec3(voxelFromWorld * glm::dvec4(p, 1.0));
+        }
+        const Mask painted = brushMask(stroke, mDims, mGeometry);
+        combineInPlace(mOut.mask, painted, s.mode == EditMode::Add ? LogicalOp::Union : LogicalOp::Subtract,
+                       mThreaded);
+    }
+
+    void operator()(const FillBetweenStep& s) {
+        if (s.outlines.empty()) {
+            const Mask filled = interpolateSlices(mOut.mask, s.axis, mThreaded);
+            combineInPlace(mOut.mask, filled, LogicalOp::Union, mThreaded);
+            return;
+        }
+        Mask keys(mDims, mGeometry);
+        for (size_t i = 0; i < s.outlines.size(); ++i) {
+            const Outline& o = s.outlines[i];
+            const Mask slice =
+                rasterizePolygon(o.polygon, o.plane, mDims, "outlines[" + std::to_string(i) + "]");
+            Mask current = extractSlice(keys, o.plane);
+            combineInPlace(current, slice, LogicalOp::Union, false);
+            insertSlice(keys, o.plane, current);
+        }
+        const Mask filled = interpolateSlices(keys, s.axis, mThreaded);
+        combineInPlace(mOut.mask, filled,
+                       s.mode == EditMode::Add ? LogicalOp::Union : LogicalOp::Subtract, mThreaded);
+    }
+
+private:
+    /// The box of the next step when it is a voxel-box region, clipped to the volume: what this
+    /// step's classification can be limited to.
+    std::optional<VoxelBox> boxOfNextRegion() const {
+        const auto* r = mNext ? std::get_if<RegionStep>(mNext) : nullptr;
+        if (!r || r->kind != RegionStep::Kind::VoxelBox) return std::nullopt;
+        VoxelBox b;
+        for (size_t a = 0; a < 3; ++a) {
+            b.begin[a] = std::min(r->voxelMin[a], mDims[a]);
+            b.end[a] = std::min(r->voxelMax[a] + 1, mDims[a]);
+            b.end[a] = std::max(b.end[a], b.begin[a]);
+        }
+        return b;
+    }
+
+    Mask classifyColour(const ClassifyStep& s, const std::optional<VoxelBox>& within) {
+        const auto* rgb = std::get_if<Volume<Rgb8>>(&mSource);
+        if (!rgb)
+            throw InputError("ellipsoids classify colour, but source '" + mRecipe.source.name +
+                             "' is " + std::string(voxelTypeName(voxelTypeOf(mSource))) +
+                             "; use a threshold");
+        StepFits fits{mIndex, {}};
+        EllipsoidSet set;
+        for (size_t i = 0; i < s.classes.size(); ++i) {
+            const ColourClassSpec& spec = s.classes[i];
+            const std::string field = "ellipsoids.classes[" + std::to_string(i) + "]";
+            std::vector<Rgb8> samples;
+            for (size_t o = 0; o < spec.outlines.size(); ++o) {
+                const Outline& outline = spec.outlines[o];
+                const std::string of = field + ".outlines[" + std::to_string(o) + "]";
+                const Volume<Rgb8>& from = outlineSource(outline, of);
+                const std::vector<Rgb8> part = collectSamples(from, {outline}, of);
+                samples.insert(samples.end(), part.begin(), part.end());
+            }
+            EllipsoidFit fit = fitEllipsoid(samples, spec.f);
+            if (spec.recorded && !sameEllipsoid(*spec.recorded, fit.ellipsoid))
+                throw InputError(field + ": the recorded ellipsoid differs from the fit of its "
+                                 "outlines with f = " + std::to_string(spec.f) +
+                                 "; refit it (cryoatlas fit) or drop the recorded ellipsoid");
+            set.ellipsoids.push_back(fit.ellipsoid);
+            mOut.ellipsoids.ellipsoids.push_back(fit.ellipsoid);
+            fits.fits.push_back(std::move(fit));
+        }
+        mOut.fits.push_back(std::move(fits));
+        return classify(*rgb, set, s.method, within, mThreaded);
+    }
+
+    const Volume<Rgb8>& outlineSource(const Outline& o, const std::string& field) {
+        if (o.source.empty() || o.source == mRecipe.source.name) return std::get<Volume<Rgb8>>(mSource);
+        for (const SourceRef& ref : mRecipe.sources)
+            if (ref.name == o.source) {
+                const AnyVolume& v = mResolver.source(ref);
+                const auto* rgb = std::get_if<Volume<Rgb8>>(&v);
+                if (!rgb)
+                    throw InputError(field + ": source '" + o.source + "' is " +
+                                     std::string(voxelTypeName(voxelTypeOf(v))) +
+                                     ", not colour; outlines sample colour triples");
+                return *rgb;
+            }
+        throw InputError(field + ": source '" + o.source + "' is not pinned in the recipe's sources");
+    }
+
+    /// An entry's mask on the source's grid: as stored, or resampled from its own grid.
+    Mask entryOnGrid(const EntryRef& ref) {
+        Mask m = mResolver.entryMask(ref);
+        if (sameGrid(m.dims(), m.geometry(), mDims, mGeometry)) {
+            m.geometry() = mGeometry;
+            return m;
+        }
+        mNote = entryName(ref) + " resampled from its " + formatDims(m.dims()) +
+                " grid (nearest neighbour at voxel centres)";
+        return resampleMask(m, mDims, mGeometry, mThreaded);
+    }
+
+    const Recipe& mRecipe;
+    RecipeResolver& mResolver;
+    bool mThreaded;
+    RecipeResult& mOut;
+    const AnyVolume& mSource;
+    Geometry mGeometry;
+    Dims mDims;
+    std::optional<Mask> mRegion;  ///< the last region, the border 3-D fill-holes does not cross
+    size_t mIndex = 0;
+    const RecipeStep* mNext = nullptr;
+    std::string mNote;
+};
+
+/// Rethrows the current exception with `prefix` before its message, keeping its type.
+[[noreturn]] void rethrowWithPrefix(const std::string& prefix) {
+    try {
+        throw;
+    } catch (const NotFoundError& e) {
+        throw NotFoundError(prefix + e.what());
+    } catch (const VerificationError& e) {
+        throw VerificationError(prefix + e.what());
+    } catch (const IoError& e) {
+        throw IoError(prefix + e.what());
+    } catch (const Error& e) {
+        throw InputError(prefix + e.what());
+    }
 }
 
 }  // namespace
@@ -39,87 +292,46 @@ Mask RecipeResolver::importedMask(const ImportedLabel& ref, const AnyVolume&,
                      "', but this caller cannot read label files");
 }
 
-RecipeResult runRecipe(const Recipe& recipe, RecipeResolver& resolver, bool threaded) {
+RecipeResult runRecipe(const Recipe& recipe, RecipeResolver& resolver, const RunOptions& options) {
+    if (options.until && *options.until >= recipe.steps.size())
+        throw InputError("the recipe has " + std::to_string(recipe.steps.size()) +
+                         " steps (steps[0] to steps[" + std::to_string(recipe.steps.size()) +
+                         " - 1]); cannot run until steps[" + std::to_string(*options.until) + "]");
     RecipeResult out;
-    auto t = Clock::now();
-    auto record = [&](const std::string& step) {
-        const auto now = Clock::now();
-        out.steps.push_back({step, std::chrono::duration<double>(now - t).count(), out.mask.count()});
-        t = now;
-    };
-
-    const AnyVolume& source = resolver.source(recipe.source);
-    const Geometry& geometry = geometryOf(source);
-
-    if (recipe.classifierKind == Recipe::ClassifierKind::Ellipsoids) {
-        const auto* rgb = std::get_if<Volume<Rgb8>>(&source);
-        if (!rgb)
-            throw InputError("recipe classifies colour with ellipsoids, but source '" +
-                             recipe.source.name + "' is " +
-                             std::string(voxelTypeName(voxelTypeOf(source))) +
-                             "; use a threshold classifier");
-        for (size_t i = 0; i < recipe.classes.size(); ++i) {
-            const ColourClassSpec& spec = recipe.classes[i];
-            const std::vector<Rgb8> samples = collectSamples(*rgb, spec.outlines);
-            if (samples.empty())
-                throw InputError("colour class " + std::to_string(i) +
-                                 ": its outlines contain no voxel centre");
-            EllipsoidFit fit = fitEllipsoid(samples, spec.f);
-            if (spec.recorded && !sameEllipsoid(*spec.recorded, fit.ellipsoid))
-                throw InputError("colour class " + std::to_string(i) +
-                                 ": the recorded ellipsoid differs from the fit of its outlines "
-                                 "with f = " + std::to_string(spec.f) +
-                                 "; refit it (cryoatlas fit) or drop the recorded ellipsoid");
-            out.ellipsoids.ellipsoids.push_back(fit.ellipsoid);
-            out.fits.push_back(std::move(fit));
+    Run run(recipe, resolver, options, out);
+    const size_t count = options.until ? *options.until + 1 : recipe.steps.size();
+    const double voxelVolume = geometryOf(resolver.source(recipe.source)).voxelVolumeMm3();
+    for (size_t i = 0; i < count; ++i) {
+        const RecipeStep& s = recipe.steps[i];
+        const auto t0 = Clock::now();
+        try {
+            run.step(i, i + 1 < recipe.steps.size() ? &recipe.steps[i + 1] : nullptr);
+        } catch (const Error&) {
+            rethrowWithPrefix("steps[" + std::to_string(i) + "] (" + stepOp(s) + "): ");
         }
-        record("fit");
-        out.mask = classify(*rgb, out.ellipsoids, recipe.method, recipe.regionBox, threaded);
-    } else if (recipe.classifierKind == Recipe::ClassifierKind::Imported) {
-        out.mask = resolver.importedMask(recipe.imported, source, recipe.source.name);
-        if (out.mask.dims() != dimsOf(source))
-            throw InputError("imported " + recipe.imported.file + " is on a " +
-                             formatDims(out.mask.dims()) + " grid, the source on " +
-                             formatDims(dimsOf(source)));
-    } else {
-        if (voxelTypeOf(source) == VoxelType::Rgb8)
-            throw InputError("recipe thresholds a scalar, but source '" + recipe.source.name +
-                             "' is colour; use an ellipsoid classifier");
-        out.mask = classifyThreshold(source, recipe.threshold, recipe.regionBox, threaded);
+        StepReport r;
+        r.index = i;
+        r.op = stepOp(s);
+        r.step = describeStep(s);
+        r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+        r.voxels = out.mask.count();
+        r.volumeMm3 = double(r.voxels) * voxelVolume;
+        r.note = run.note();
+        out.steps.push_back(std::move(r));
+        out.stepsRun = i + 1;
     }
-    out.mask.geometry() = geometry;
-    record("classify");
-
-    if (recipe.regionInside) {
-        const Mask region = resolver.entryMask(*recipe.regionInside);
-        requireSameGrid(out.mask, region, "region entry '" + recipe.regionInside->name + "'");
-        combineInPlace(out.mask, region, LogicalOp::Intersect, threaded);
-        record("inside " + recipe.regionInside->name + "@" + std::to_string(recipe.regionInside->version));
-    }
-    for (const MorphologyStep& m : recipe.morphology) {
-        out.mask = applyMorphology(out.mask, m.op, m.element, threaded);
-        record(morphologyOpName(m.op) + " " + describe(m.element));
-    }
-    if (recipe.components) {
-        ComponentSelection sel = selectComponentsCounted(out.mask, *recipe.components, threaded);
-        out.mask = std::move(sel.mask);
-        out.componentCount = sel.componentCount;
-        record("components");
-    }
-    for (const LogicalStep& l : recipe.logical) {
-        const Mask other = resolver.entryMask(l.entry);
-        requireSameGrid(out.mask, other, "entry '" + l.entry.name + "'");
-        combineInPlace(out.mask, other, l.op, threaded);
-        record(logicalOpName(l.op) + " " + l.entry.name + "@" + std::to_string(l.entry.version));
-    }
-    if (!recipe.edits.empty()) {
-        out.mask = applySliceEdits(out.mask, recipe.edits);
-        record("edits");
-    }
-    out.mask.geometry() = geometry;
     out.hash = hashMask(out.mask);
-    out.stats = maskStats(out.mask, threaded);
+    out.stats = maskStats(out.mask, options.threaded);
     return out;
+}
+
+void recordFits(Recipe& recipe, const RecipeResult& result) {
+    for (const StepFits& f : result.fits) {
+        auto* c = std::get_if<ClassifyStep>(&recipe.steps[f.step]);
+        if (!c) continue;
+        for (size_t i = 0; i < c->classes.size() && i < f.fits.size(); ++i)
+            c->classes[i].recorded = f.fits[i].ellipsoid;
+    }
 }
 
 }  // namespace cryoatlas::segment

@@ -1,17 +1,23 @@
-// Running a recipe: a pure function of (raw volumes, recipe). The steps run in the recipe's
-// order (classify within the region, restrict to the region entry, morphology, components,
-// logical operations, slice edits), each timed. Sources and other entries come through a
-// RecipeResolver that the caller provides (the CLI backs it with the atlas), so segment never
-// links store. Every step is deterministic and independent of the thread count, so the mask, and
-// its hash, are bit-identical across runs, machines and threads: what replay checks.
+// Running a recipe: a pure function of (raw volumes, recipe). The steps run in the recipe's order
+// on a mask that starts empty, each timed and counted; a run may stop after any step (what an
+// interactive editor previews). Sources and other entries come through a RecipeResolver that the
+// caller provides (atlas/app backs it with the atlas), so segment never links store. An entry
+// mask on another grid than the source's (a CT entry used by a colour recipe) is resampled onto
+// the source's grid through world coordinates, nearest neighbour at voxel centres. Every step is
+// deterministic and independent of the thread count, so the mask, and its hash, are bit-identical
+// across runs, machines and threads: what replay checks.
+//
+// Work a step does not need is skipped: a classification followed by a voxel-box region is
+// computed inside the box only (the same mask, since the region then clears the rest).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "atlas/core/mask.h"
-#include "atlas/core/volume.h"
 #include "atlas/core/mask_stats.h"
+#include "atlas/core/volume.h"
 #include "segment/recipe.h"
 
 namespace cryoatlas::segment {
@@ -21,9 +27,10 @@ namespace cryoatlas::segment {
 class RecipeResolver {
 public:
     virtual ~RecipeResolver() = default;
-    /// The source volume (with its geometry); the reference stays valid during the run.
+    /// A source volume (with its geometry), the recipe's or one its outlines use; the reference
+    /// stays valid during the run.
     virtual const AnyVolume& source(const SourceRef& ref) = 0;
-    /// The mask of another entry at a pinned version, on the same grid as the source.
+    /// The mask of another entry at a pinned version, with its own geometry (any grid).
     virtual Mask entryMask(const EntryRef& ref) = 0;
     /// The mask an imported label file holds for `ref`, on the grid of `source` (named
     /// `sourceName`). Implementations re-read the file and throw InputError when its content
@@ -33,25 +40,48 @@ public:
                               const std::string& sourceName);
 };
 
-struct StepTiming {
-    std::string step;    ///< "classify", "open r=1 ball", "components", ...
-    double seconds = 0;  ///< wall time
-    int64_t voxels = 0;  ///< set voxels after the step
+/// What one step did.
+struct StepReport {
+    size_t index = 0;         ///< 0-based, as in the recipe's "steps" (steps[index])
+    std::string op;           ///< "classify", "open", "margin", ...
+    std::string step;         ///< describeStep: "open ball r=1 vox", ...
+    double seconds = 0;       ///< wall time
+    int64_t voxels = 0;       ///< set voxels after the step
+    double volumeMm3 = 0;     ///< their volume
+    std::string note;         ///< e.g. "fat@1 resampled from source ct (nearest neighbour)"
+};
+
+/// The ellipsoid fits of one classify step, one per colour class.
+struct StepFits {
+    size_t step = 0;
+    std::vector<EllipsoidFit> fits;
+};
+
+struct RunOptions {
+    /// Stop after steps[until] (0-based); none: run every step.
+    std::optional<size_t> until;
+    bool threaded = true;
 };
 
 struct RecipeResult {
     Mask mask;                   ///< on the source's grid, with its geometry
     std::string hash;            ///< hashMask(mask)
     MaskStats stats;
-    int64_t componentCount = 0;  ///< components before the choice (0 when there is none)
-    EllipsoidSet ellipsoids;     ///< as refitted (empty for thresholds)
-    std::vector<EllipsoidFit> fits;
-    std::vector<StepTiming> steps;
+    int64_t componentCount = 0;  ///< components before the last choice (0 when there is none)
+    EllipsoidSet ellipsoids;     ///< every colour class as refitted, in step order
+    std::vector<StepFits> fits;
+    std::vector<StepReport> steps;
+    size_t stepsRun = 0;         ///< steps that ran (all, or until + 1)
 };
 
-/// Runs the recipe. Throws InputError for a recipe that does not fit its source (wrong modality,
-/// outlines outside the volume, a recorded ellipsoid that its outlines no longer give, an entry
-/// mask on another grid).
-RecipeResult runRecipe(const Recipe& recipe, RecipeResolver& resolver, bool threaded = true);
+/// Runs the recipe. Throws InputError "steps[i] (op): ..." for a recipe that does not fit its
+/// sources (wrong modality, outlines off their slice, a recorded ellipsoid that its outlines no
+/// longer give, an `until` beyond the last step); the resolver's errors keep their type and get
+/// the step prefixed.
+RecipeResult runRecipe(const Recipe& recipe, RecipeResolver& resolver, const RunOptions& options = {});
+
+/// Writes the fits of `result` into the recipe's colour classes as their recorded ellipsoids
+/// (what a commit stores, so that replay also checks the fit).
+void recordFits(Recipe& recipe, const RecipeResult& result);
 
 }  // namespace cryoatlas::segment

@@ -28,7 +28,7 @@ cryoatlas_test_suite(store cryoatlas::store cryoatlas::schema SQLite::SQLite3)
 cryoatlas_test_suite(integration cryoatlas::ingest cryoatlas::segment)
 cryoatlas_test_suite(render cryoatlas::render cryoatlas::ingest cryoatlas::segment)
 cryoatlas_test_suite(interop cryoatlas::interop cryoatlas::ingest cryoatlas::core TinyGLTF::TinyGLTF)
-cryoatlas_test_suite(cli cryoatlas::core cryoatlas::ingest nlohmann_json::nlohmann_json)
+cryoatlas_test_suite(cli cryoatlas::core cryoatlas::ingest nlohmann_json::nlohmann_json SQLite::SQLite3)
 # Walkthroughs on ../shared/data (frog, Visible Human CT head and colour slice): each test skips
 # with "skipped: no real data" when the data is absent.
 cryoatlas_test_suite(realdata cryoatlas::core cryoatlas::ingest cryoatlas::segment nlohmann_json::nlohmann_json)

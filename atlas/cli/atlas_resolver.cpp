@@ -1,7 +1,5 @@
 #include "atlas/cli/atlas_resolver.h"
 
-#include <algorithm>
-
 #include "atlas/cli/source_io.h"
 #include "atlas/core/error.h"
 #include "atlas/core/hash.h"
@@ -69,14 +67,10 @@ Mask AtlasResolver::importedMask(const segment::ImportedLabel& ref, const AnyVol
     return interop::maskFromLabel(layer, ref.label, geometryOf(source), ref.file);
 }
 
-std::vector<store::VersionRef> recipeDependencies(const segment::Recipe& recipe) {
+std::vector<store::VersionRef> dependencyVersions(const segment::Recipe& recipe) {
     std::vector<store::VersionRef> out;
-    auto add = [&](const segment::EntryRef& e) {
-        const store::VersionRef r{e.name, e.version};
-        if (std::find(out.begin(), out.end(), r) == out.end()) out.push_back(r);
-    };
-    if (recipe.regionInside) add(*recipe.regionInside);
-    for (const auto& l : recipe.logical) add(l.entry);
+    for (const segment::EntryRef& e : segment::recipeDependencies(recipe))
+        out.push_back({e.name, e.version});
     return out;
 }
 

@@ -43,7 +43,7 @@ private:
     std::shared_ptr<const interop::LabelFile> mLabels;
 };
 
-/// The entries a recipe uses (its "inside" region and logical operations), each once, in order.
-std::vector<store::VersionRef> recipeDependencies(const segment::Recipe& recipe);
+/// The entries a recipe uses (segment::recipeDependencies) as the store names versions.
+std::vector<store::VersionRef> dependencyVersions(const segment::Recipe& recipe);
 
 }  // namespace cryoatlas::cli

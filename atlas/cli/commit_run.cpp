@@ -17,11 +17,10 @@ CommitOutcome commitRecipe(store::Atlas& atlas, segment::Recipe recipe, store::C
     // A bad name or ontology id is refused before the recipe runs, not after.
     store::validateRequest(rq, store::VersionKind::Mask);
     const segment::RecipeResult r = segment::runRecipe(recipe, resolver);
-    for (size_t i = 0; i < recipe.classes.size() && i < r.ellipsoids.ellipsoids.size(); ++i)
-        recipe.classes[i].recorded = r.ellipsoids.ellipsoids[i];
+    segment::recordFits(recipe, r);
     rq.source = recipe.source.name;
     rq.recipe = segment::toJson(recipe);
-    rq.dependencies = recipeDependencies(recipe);
+    rq.dependencies = dependencyVersions(recipe);
     CommitOutcome out;
     out.version = atlas.commitMask(rq, r.mask);
     out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -96,4 +96,8 @@ void addCommonOptions(CLI::App& command, Context& ctx, bool computes, bool json)
     if (json) command.add_flag("--json", ctx.json, "print one JSON document on stdout");
 }
 
+CLI::Option* listOption(CLI::Option* option) {
+    return option->delimiter(',')->allow_extra_args(false);
+}
+
 }  // namespace cryoatlas::cli

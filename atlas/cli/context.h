@@ -36,6 +36,10 @@ private:
 /// Adds --threads (when `computes`), --quiet and --json to a sub-command.
 void addCommonOptions(CLI::App& command, Context& ctx, bool computes, bool json = true);
 
+/// Makes a list option take one value per use (repeat the option) or a comma-separated list, so
+/// that it never swallows the positional arguments after it (`ingest --skip 15.png DIR`).
+CLI::Option* listOption(CLI::Option* option);
+
 /// Registers each sub-command on the application.
 void addInitCommand(CLI::App& app, Context& ctx);
 void addIngestCommand(CLI::App& app, Context& ctx);

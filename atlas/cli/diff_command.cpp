@@ -4,6 +4,7 @@
 
 #include "atlas/cli/context.h"
 #include "atlas/core/error.h"
+#include "segment/recipe.h"
 #include "store/atlas.h"
 
 namespace cryoatlas::cli {
@@ -54,7 +55,15 @@ void addDiffCommand(CLI::App& app, Context& ctx) {
         std::string text = "diff " + a.ref() + " -> " + b.ref() + "\n";
         nlohmann::json doc = {{"from", a.ref()}, {"to", b.ref()}};
 
-        const nlohmann::json patch = nlohmann::json::diff(a.recipe, b.recipe);
+        // Both recipes in the current format, so a format-1 version and its format-2 successor
+        // differ only where their steps do.
+        auto canonical = [](const store::VersionRecord& v) {
+            return v.recipe.is_null()
+                       ? nlohmann::json()
+                       : segment::toJson(segment::recipeFromJson(v.recipe, "recipe of " + v.ref()));
+        };
+        const nlohmann::json ra = canonical(a), rb = canonical(b);
+        const nlohmann::json patch = nlohmann::json::diff(ra, rb);
         doc["recipe"] = patch;
         text += patch.empty() ? "  recipe: unchanged\n" : "  recipe:\n";
         // A refit changes every number of an ellipsoid; one line per refitted ellipsoid says it.
@@ -72,13 +81,13 @@ void addDiffCommand(CLI::App& app, Context& ctx) {
             if (shown != path) {
                 if (shown == lastRefit) continue;
                 lastRefit = shown;
-                text += "    replace " + shown + ": " + brief(at(a.recipe, shown)) + " -> " +
-                        brief(at(b.recipe, shown)) + "\n";
+                text += "    replace " + shown + ": " + brief(at(ra, shown)) + " -> " +
+                        brief(at(rb, shown)) + "\n";
                 continue;
             }
             std::string line = "    " + kind + " " + (path.empty() ? "/" : path);
             if (kind == "replace")
-                line += ": " + brief(at(a.recipe, path)) + " -> " + brief(op.at("value"));
+                line += ": " + brief(at(ra, path)) + " -> " + brief(op.at("value"));
             else if (kind == "add")
                 line += ": " + brief(op.at("value"));
             text += line + "\n";

@@ -1,5 +1,7 @@
 #include "atlas/cli/entry_options.h"
 
+#include "atlas/cli/context.h"
+
 namespace cryoatlas::cli {
 
 store::CommitRequest EntryOptions::request() const {
@@ -32,8 +34,8 @@ void addEntryOptions(CLI::App& cmd, EntryOptions& o, bool metadata, bool positio
     o.parentOpt = cmd.add_option("--parent", o.parent,
                                  "the entry or group this one is part of (default: as the "
                                  "previous version; \"\" clears it)");
-    o.tagOpt = cmd.add_option("--tag", o.tags,
-                              "a tag (repeat for several; default: the previous version's tags)");
+    o.tagOpt = listOption(cmd.add_option(
+        "--tag", o.tags, "a tag (repeat for several; default: the previous version's tags)"));
     o.noTagsOpt = cmd.add_flag("--no-tags", o.noTags, "record no tags")->excludes(o.tagOpt);
 }
 

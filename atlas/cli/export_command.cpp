@@ -213,7 +213,7 @@ void addExportCommand(CLI::App& app, Context& ctx) {
                     "the file; for meshes of several entries a directory (NAME.stl, ...)")
         ->required();
     cmd->add_option("--glob", o->glob, "also the entries whose names match this shell glob");
-    cmd->add_option("--tag", o->tags, "also the entries with this tag (repeat: all of them)");
+    listOption(cmd->add_option("--tag", o->tags, "also the entries with this tag (repeat: all of them)"));
     cmd->add_option("--ontology", o->ontology, "also the entries with this ontology id");
     cmd->add_option("--under", o->under,
                     "also this entry or group and what is (transitively) part of it");

@@ -55,9 +55,11 @@ void run(const ImportOptions& o, Context& ctx) {
         segment::Recipe r;
         r.object = "imported from " + fs::path(file).filename().string();
         r.source = {source.name, source.contentHash};
-        r.classifierKind = segment::Recipe::ClassifierKind::Imported;
-        r.imported = {file, hash, s.layer, s.label,
+        segment::ClassifyStep c;
+        c.kind = segment::ClassifyStep::Kind::Imported;
+        c.imported = {file, hash, s.layer, s.label,
                       labels.format == interop::LabelFormat::SegNrrd ? s.name : std::string()};
+        r.steps.push_back(std::move(c));
         store::CommitRequest rq;
         rq.entry = o.names.empty() ? s.name : o.names[i];
         rq.message = o.message.empty() ? "imported from " + file : o.message;
@@ -97,12 +99,13 @@ void addImportCommand(CLI::App& app, Context& ctx) {
     cmd->add_option("atlas", o->atlas, "atlas directory")->required();
     cmd->add_option("file", o->file, "FILE.seg.nrrd, .nrrd, .nhdr, .nii, .nii.gz, .mhd or .mha")->required();
     cmd->add_option("--source", o->source, "the source whose grid the file is on")->required();
-    cmd->add_option("--name", o->names,
-                    "entry names, one per segment or label value in order (default: the "
-                    "segment names, else label_<v>)");
+    listOption(cmd->add_option("--name", o->names,
+                               "entry names, one per segment or label value in order (default: "
+                               "the segment names, else label_<v>)"));
     cmd->add_option("-m,--message", o->message, "what was imported and why");
     o->parentOpt = cmd->add_option("--parent", o->parent, "the entry or group they are part of");
-    o->tagOpt = cmd->add_option("--tag", o->tags, "a tag for every imported entry (repeat)");
+    o->tagOpt =
+        listOption(cmd->add_option("--tag", o->tags, "a tag for every imported entry (repeat)"));
     addCommonOptions(*cmd, ctx, true);
     cmd->callback([o, &ctx] { run(*o, ctx); });
 }

@@ -153,8 +153,9 @@ void addIngestCommand(CLI::App& app, Context& ctx) {
         ->check(CLI::IsMember({"rgb", "ct", "mri"}));
     cmd->add_option("--spacing", o->spacing, "voxel size in mm, X,Y,Z (e.g. 0.33,0.33,1)");
     cmd->add_option("--origin", o->origin, "world mm of the first voxel's centre, X,Y,Z");
-    cmd->add_option("--skip", o->skip, "slice files to leave out, by name or stem (e.g. 15.png)")
-        ->delimiter(',');
+    listOption(cmd->add_option("--skip", o->skip,
+                               "slice files to leave out, by name or stem (e.g. 15.png); repeat "
+                               "or comma-separate"));
     cmd->add_option("--downsample", o->downsample,
                     "block-average: N (N x N in-plane) or NX,NY,NZ");
     cmd->add_option("--raw-size", o->rawSize, "width x height of .raw slices")

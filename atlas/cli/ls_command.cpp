@@ -17,7 +17,7 @@ void addLsCommand(CLI::App& app, Context& ctx) {
     auto* cmd = app.add_subcommand("ls", "list entries (the newest version of each)");
     cmd->add_option("atlas", o->atlas, "atlas directory")->required();
     cmd->add_option("glob", o->query.nameGlob, "entry names, as a shell glob: 'kidney_*'");
-    cmd->add_option("--tag", o->query.tags, "only entries with this tag (repeat: all of them)");
+    listOption(cmd->add_option("--tag", o->query.tags, "only entries with this tag (repeat: all of them)"));
     cmd->add_option("--ontology", o->query.ontology, "only entries with this ontology id");
     cmd->add_option("--under", o->query.under,
                     "only this entry or group and what is (transitively) part of it");

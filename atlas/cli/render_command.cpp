@@ -20,12 +20,13 @@ void addRenderCommand(CLI::App& app, Context& ctx) {
     cmd->add_option("--aov", o->aovs, "extra images: any of depth,id,normal");
 
     const std::string sel = "Entries (replace the scene's)";
-    cmd->add_option("--entries,-e", o->entries,
-                    "entries by NAME or NAME@VERSION, comma-separated (repeatable)")
+    listOption(cmd->add_option("--entries,-e", o->entries,
+                               "entries by NAME or NAME@VERSION, comma-separated (repeatable)"))
         ->group(sel);
     cmd->add_option("--query-name", o->queryName, "a query: entry names as a glob, 'kidney_*'")
         ->group(sel);
-    cmd->add_option("--query-tag", o->queryTags, "a query: entries with this tag (repeat: all)")
+    listOption(cmd->add_option("--query-tag", o->queryTags,
+                               "a query: entries with this tag (repeat: all)"))
         ->group(sel);
     cmd->add_option("--ontology", o->queryOntology, "a query: entries with this ontology id")
         ->group(sel);
@@ -40,6 +41,7 @@ void addRenderCommand(CLI::App& app, Context& ctx) {
     cmd->add_option("--cut", o->cuts,
                     "cut plane shorthand, such as \"z>120\" (removes z > 120 mm); repeatable; "
                     "replaces the scene's cuts")
+        ->allow_extra_args(false)
         ->group(look);
     cmd->add_flag("--no-cuts", o->noCuts, "drop the scene's cuts")->group(look);
     cmd->add_option("--view", o->view,

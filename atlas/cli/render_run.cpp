@@ -503,16 +503,13 @@ RenderRunResult renderAtlas(const store::Atlas& atlas, const render::Scene& scen
         e.thresholdLo = 1.0;  // lo > hi: no threshold unless the recipe has one
         e.thresholdHi = 0.0;
         if (!v.recipe.is_null()) {
-            const segment::Recipe recipe = segment::recipeFromJson(v.recipe, v.ref() + " recipe");
-            if (recipe.classifierKind == segment::Recipe::ClassifierKind::Ellipsoids) {
-                for (const auto& cls : recipe.classes)
-                    if (cls.recorded)
-                        e.ellipsoids.push_back({cls.recorded->centre(),
-                                                cls.recorded->inverseCovariance(),
-                                                cls.recorded->scale() * cls.recorded->scale()});
-            } else {
-                e.thresholdLo = recipe.threshold.lo;
-                e.thresholdHi = recipe.threshold.hi;
+            const segment::ClassifierBoundary boundary = segment::classifierBoundary(
+                segment::recipeFromJson(v.recipe, v.ref() + " recipe"));
+            for (const segment::Ellipsoid& el : boundary.ellipsoids)
+                e.ellipsoids.push_back({el.centre(), el.inverseCovariance(), el.scale() * el.scale()});
+            if (boundary.threshold) {
+                e.thresholdLo = boundary.threshold->lo;
+                e.thresholdHi = boundary.threshold->hi;
             }
         }
         e.surfaceField = sources.field(v.source);

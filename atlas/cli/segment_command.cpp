@@ -1,7 +1,8 @@
-// cryoatlas segment ATLAS --recipe R.json [--preview-z K --out preview.png] [--json]
+// cryoatlas segment ATLAS --recipe R.json [--until K] [--preview-z K --out preview.png] [--json]
 // Runs a recipe as a dry run: nothing is written to the atlas. Reports the mask's content hash,
-// voxel count, volume, bounds, component count and the time of each step; the preview draws the
-// mask's outline over the raw colours (or grey values) of slice K.
+// voxel count, volume, bounds, component count, and each step's time, voxel count and volume;
+// --until K stops after steps[K] (0-based), which is what an editor previews. The preview draws
+// the mask's outline over the raw colours (or grey values) of slice K.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,6 +20,7 @@ namespace {
 struct SegmentOptions {
     std::string atlas, recipe, out;
     int64_t previewZ = -1;
+    int64_t until = -1;
 };
 
 /// Slice z of the source as colour: RGB as is, scalars windowed to their slice range.
@@ -72,7 +74,9 @@ void run(const SegmentOptions& o, Context& ctx) {
         throw UsageError("--preview-z " + std::to_string(o.previewZ) + " is outside [0, " +
                          std::to_string(dimsOf(source)[2] - 1) + "]");
     const auto t0 = std::chrono::steady_clock::now();
-    const segment::RecipeResult r = segment::runRecipe(recipe, resolver);
+    segment::RunOptions options;
+    if (o.until >= 0) options.until = size_t(o.until);
+    const segment::RecipeResult r = segment::runRecipe(recipe, resolver, options);
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (o.previewZ >= 0) writePreview(source, r.mask, o.previewZ, o.out);
 
@@ -93,11 +97,20 @@ void run(const SegmentOptions& o, Context& ctx) {
         text += line;
     }
     for (const auto& s : r.steps) {
-        steps.push_back({{"step", s.step}, {"seconds", s.seconds}, {"voxels", s.voxels}});
-        std::snprintf(line, sizeof line, "  %-24s %8.1f ms  %12lld voxels\n", s.step.c_str(),
-                      s.seconds * 1e3, static_cast<long long>(s.voxels));
+        nlohmann::json js = {{"index", s.index},     {"op", s.op},
+                             {"step", s.step},       {"seconds", s.seconds},
+                             {"voxels", s.voxels},   {"volumeMm3", s.volumeMm3}};
+        if (!s.note.empty()) js["note"] = s.note;
+        steps.push_back(js);
+        std::snprintf(line, sizeof line, "  [%zu] %-34s %8.1f ms %12lld voxels %12.1f mm^3\n",
+                      s.index, s.step.c_str(), s.seconds * 1e3, static_cast<long long>(s.voxels),
+                      s.volumeMm3);
         text += line;
+        if (!s.note.empty()) text += "      " + s.note + "\n";
     }
+    if (r.stepsRun < recipe.steps.size())
+        text += "  (stopped after steps[" + std::to_string(r.stepsRun - 1) + "] of " +
+                std::to_string(recipe.steps.size()) + ")\n";
     std::snprintf(line, sizeof line, "  total %.1f ms", total * 1e3);
     text += line;
     if (!o.out.empty()) text += "\n  preview -> " + o.out;
@@ -106,6 +119,8 @@ void run(const SegmentOptions& o, Context& ctx) {
                           {"statistics", toJson(r.stats)},
                           {"componentCount", r.componentCount},
                           {"steps", steps},
+                          {"stepsRun", r.stepsRun},
+                          {"stepCount", recipe.steps.size()},
                           {"seconds", total}};
     if (!o.out.empty()) doc["preview"] = o.out;
     ctx.result(doc, text);
@@ -118,6 +133,8 @@ void addSegmentCommand(CLI::App& app, Context& ctx) {
     auto* cmd = app.add_subcommand("segment", "run a recipe (dry run) and report the mask");
     cmd->add_option("atlas", o->atlas, "atlas directory")->required();
     cmd->add_option("--recipe", o->recipe, "recipe JSON (schema/recipe.schema.json)")->required();
+    cmd->add_option("--until", o->until, "stop after steps[K] (0-based) and report that mask")
+        ->check(CLI::NonNegativeNumber);
     cmd->add_option("--preview-z", o->previewZ, "slice to preview");
     cmd->add_option("--out", o->out, "preview PNG: the mask outline over the raw slice");
     addCommonOptions(*cmd, ctx, true);

@@ -44,8 +44,11 @@ double secondsSince(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+/// The phantom's example recipes as they were written in format 1 (examples/phantom holds them
+/// converted to format 2): commits of format-1 recipes are still accepted, and this suite keeps
+/// that path covered, with its schema's messages.
 const fs::path& recipeDir() {
-    static const fs::path d = fs::path(CRYOATLAS_SOURCE_DIR) / "examples" / "phantom";
+    static const fs::path d = fs::path(CRYOATLAS_SOURCE_DIR) / "tests" / "data" / "recipe-format1";
     return d;
 }
 

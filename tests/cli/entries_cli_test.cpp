@@ -36,7 +36,7 @@ TEST_F(EntriesCli, LsPicksSubsetsByGlobTagSubtreeOntologyAndBox) {
     const nlohmann::json ct = json("show " + atlas() + " vertebra_ct");
     EXPECT_EQ(ct["source"], "ct");
     EXPECT_EQ(ct["ontology"], "FMA:9914");
-    EXPECT_EQ(ct["recipe"]["classifier"]["kind"], "threshold");
+    EXPECT_TRUE(ct["recipe"]["steps"][0]["threshold"].is_object());
     // A box around the liver's recorded bounds finds the liver and what surrounds it, not the
     // kidneys on the other side.
     const nlohmann::json liver = json("show " + atlas() + " liver");
@@ -58,12 +58,12 @@ TEST_F(EntriesCli, ShowDiffLogAndRmTellTheHistory) {
     EXPECT_EQ(v1["kind"], "mask");
     EXPECT_EQ(v1["partOf"], "cardiovascular-system");
     EXPECT_EQ(v1["source"], "rgb");
-    EXPECT_EQ(v1["recipe"]["classifier"]["classes"][0]["ellipsoid"].is_object(), true);
+    EXPECT_EQ(v1["recipe"]["steps"][0]["ellipsoids"]["classes"][0]["ellipsoid"].is_object(), true);
 
     // A tighter f, committed as version 2 on top of version 1.
     nlohmann::json recipe = json("show " + atlas() + " heart --recipe");
-    recipe["classifier"]["classes"][0].erase("ellipsoid");
-    recipe["classifier"]["classes"][0]["f"] = 2.0;
+    recipe["steps"][0]["ellipsoids"]["classes"][0].erase("ellipsoid");
+    recipe["steps"][0]["ellipsoids"]["classes"][0]["f"] = 2.0;
     writeFile(dir->path() / "heart2.json", recipe.dump());
     const RunResult c = cli("commit " + atlas() + " --recipe '" +
                             (dir->path() / "heart2.json").string() +
@@ -74,9 +74,9 @@ TEST_F(EntriesCli, ShowDiffLogAndRmTellTheHistory) {
     const nlohmann::json d = json("diff " + atlas() + " heart@1 heart@2");
     EXPECT_GT(d["voxels"]["removed"].get<int64_t>(), 0);  // a tighter class loses boundary voxels
     const RunResult dt = cli("diff " + atlas() + " heart@1 heart@2");
-    EXPECT_NE(dt.out.find("replace /classifier/classes/0/f: 3.0 -> 2.0"), std::string::npos)
+    EXPECT_NE(dt.out.find("replace /steps/0/ellipsoids/classes/0/f: 3.0 -> 2.0"), std::string::npos)
         << dt.out;
-    EXPECT_NE(dt.out.find("refit /classifier/classes/0/ellipsoid"), std::string::npos) << dt.out;
+    EXPECT_NE(dt.out.find("refit /steps/0/ellipsoids/classes/0/ellipsoid"), std::string::npos) << dt.out;
     const nlohmann::json h2 = json("show " + atlas() + " heart");
     EXPECT_EQ(h2["version"], 2);
     EXPECT_EQ(h2["parentVersion"], 1);

@@ -94,9 +94,9 @@ TEST_F(InteropCli, LabelFormatsRoundTripBitForBit) {
     }
     // The recipe records the file and its hash; replay re-reads it and reproduces the masks.
     const nlohmann::json recipe = json("show " + a + " liver_nii")["recipe"];
-    EXPECT_EQ(recipe["classifier"]["kind"], "imported");
-    EXPECT_EQ(recipe["classifier"]["label"], 1);
-    EXPECT_EQ(recipe["classifier"]["hash"].get<std::string>().size(), 64u);
+    const nlohmann::json& imported = recipe["steps"][0]["imported"];
+    EXPECT_EQ(imported["label"], 1);
+    EXPECT_EQ(imported["hash"].get<std::string>().size(), 64u);
     const RunResult r = cli("replay " + a + " liver_nii kidney_left_medulla_seg liver@2");
     EXPECT_EQ(r.status, 0) << r.err << r.out;
 }

@@ -35,15 +35,20 @@ protected:
     static std::string atlas() { return "'" + (dir->path() / "d" / "atlas").string() + "'"; }
     static std::string file(const std::string& name) { return "'" + (dir->path() / name).string() + "'"; }
 
-    /// A recipe around the fitted class, with `patch` merged in.
-    static std::string writeRecipe(const std::string& name, const nlohmann::json& patch) {
+    /// The steps of the suite's recipe: classify with the fitted class, open, keep the largest.
+    static nlohmann::json steps() {
         nlohmann::json cls = nlohmann::json::parse(test::readFile(dir->path() / "class.json"));
-        nlohmann::json r = {{"format", "cryoatlas-recipe-1"},
+        return {{{"op", "classify"}, {"ellipsoids", {{"classes", {cls}}}}},
+                {{"op", "open"}, {"radius", 1}},
+                {{"op", "components"}, {"connectivity", 6}, {"select", "largest"}}};
+    }
+    /// A recipe of `steps` around the fitted class, with `patch` merged in.
+    static std::string writeRecipe(const std::string& name, const nlohmann::json& patch,
+                                   const nlohmann::json& stepList = steps()) {
+        nlohmann::json r = {{"format", "cryoatlas-recipe-2"},
                             {"object", "fat"},
                             {"source", {{"name", "rgb"}, {"hash", rgbHash}}},
-                            {"classifier", {{"kind", "ellipsoids"}, {"classes", {cls}}}},
-                            {"morphology", {{{"op", "open"}, {"radius", 1}}}},
-                            {"components", {{"connectivity", 6}, {"select", "largest"}}}};
+                            {"steps", stepList}};
         r.merge_patch(patch);
         test::writeFile(dir->path() / name, r.dump(2));
         return file(name);
@@ -97,35 +102,36 @@ TEST_F(SegmentCli, BadRecipesGiveOneClearError) {
                         writeRecipe("a.json", {{"colour", "red"}}), dir->path());
     EXPECT_EQ(r.status, 1);
     expectOneErrorLine(r, "a.json");
-    r = runCli("segment " + atlas() + " --recipe " +
-                   writeRecipe("b.json", {{"morphology", {{{"op", "open"}, {"radius", -1}}}}}),
-               dir->path());
+    nlohmann::json s = steps();
+    s[1]["radius"] = -1;
+    r = runCli("segment " + atlas() + " --recipe " + writeRecipe("b.json", nlohmann::json::object(), s), dir->path());
     EXPECT_EQ(r.status, 1);
-    expectOneErrorLine(r, "radius");
+    expectOneErrorLine(r, "[steps][1][radius]");
     r = runCli("segment " + atlas() + " --recipe " +
                    writeRecipe("c.json", {{"source", {{"hash", std::string(64, 'a')}}}}), dir->path());
     EXPECT_EQ(r.status, 1);
     expectOneErrorLine(r, "content hash");
-    r = runCli("segment " + atlas() + " --recipe " +
-                   writeRecipe("d.json", {{"classifier", {{"kind", "threshold"}, {"lo", 1}, {"hi", 2}, {"classes", nullptr}}}}),
-               dir->path());
+    s = steps();
+    s[0] = {{"op", "classify"}, {"threshold", {{"lo", 1}, {"hi", 2}}}};
+    r = runCli("segment " + atlas() + " --recipe " + writeRecipe("d.json", nlohmann::json::object(), s), dir->path());
     EXPECT_EQ(r.status, 1);
     expectOneErrorLine(r, "colour");
-    nlohmann::json cls = nlohmann::json::parse(test::readFile(dir->path() / "class.json"));
-    cls["ellipsoid"]["scale"] = cls["ellipsoid"]["scale"].get<double>() * 1.5;
-    r = runCli("segment " + atlas() + " --recipe " +
-                   writeRecipe("e.json", {{"classifier", {{"classes", {cls}}}}}), dir->path());
+    s = steps();
+    auto& ellipsoid = s[0]["ellipsoids"]["classes"][0]["ellipsoid"];
+    ellipsoid["scale"] = ellipsoid["scale"].get<double>() * 1.5;
+    r = runCli("segment " + atlas() + " --recipe " + writeRecipe("e.json", nlohmann::json::object(), s), dir->path());
     EXPECT_EQ(r.status, 1);
     expectOneErrorLine(r, "recorded ellipsoid");
-    test::writeFile(dir->path() / "f.json", "{\"format\": \"cryoatlas-recipe-1\", \"source\": ");
+    test::writeFile(dir->path() / "f.json", "{\"format\": \"cryoatlas-recipe-2\", \"source\": ");
     r = runCli("segment " + atlas() + " --recipe " + file("f.json"), dir->path());
     EXPECT_EQ(r.status, 1);
     expectOneErrorLine(r, "not valid JSON");
-    r = runCli("segment " + atlas() + " --recipe " +
-                   writeRecipe("g.json", {{"components", {{"select", "seeds"}, {"seeds", {{1, 1, 1}}}}}}),
-               dir->path());
+    s = steps();
+    s[2] = {{"op", "components"}, {"select", "seeds"}, {"seeds", {{1, 1, 1}}}};
+    r = runCli("segment " + atlas() + " --recipe " + writeRecipe("g.json", nlohmann::json::object(), s), dir->path());
     EXPECT_EQ(r.status, 1);
     expectOneErrorLine(r, "seed");
+    expectOneErrorLine(r, "steps[2] (components)");
 }
 
 TEST_F(SegmentCli, BrokenSamplesFilesGiveOneClearErrorAndStayUntouched) {

@@ -157,13 +157,55 @@ TEST(PhantomRecipes, RecoverEveryObjectWithDiceAtLeast095) {
             EXPECT_GE(d, 0.99) << r.object;
         } else if (!thin[r.object]) {
             EXPECT_GE(d, 0.95) << r.object;  // thin ones are reported only
-        } else if (!r.logical.empty()) {
+        } else if (!segment::recipeDependencies(r).empty()) {
             // The skin's colour overlaps fat's: subtracting the fat entry is what lifts it from
             // 0.30 (colour and largest component alone) to 0.68.
             EXPECT_GE(d, 0.65) << r.object;
         }
     }
     EXPECT_GE(ctRecipes, 1) << "no recipe on the CT";
+}
+
+TEST(PhantomRecipes, ConvertedExamplesGiveTheMasksOfFormatOne) {
+    // The mask hashes the format-1 pipeline gave each example recipe (the demo's atlas as
+    // committed before recipes became step lists). The examples are format 2 now; each step list
+    // must compute exactly what the fixed pipeline did, and tests/data/recipe-format1 (the same
+    // recipes in format 1, migrated on load) too.
+    const std::map<std::string, std::string> formatOne = {
+        {"aorta", "3342d6858032ab43d276e609c08530f87b7cf96b7c97c88f5f61ea7dac0abab5"},
+        {"fat", "88aa8982f823723e109b5ba70f707de81cc113ff8f6bb0091762f2a3824c2e77"},
+        {"heart", "81c5b34f2030a01ed07841f03685e4c3741f8a03e09bdb090eb025f789e409db"},
+        {"heart_ventricle", "a5c11d28319e71281e63161872b0c520e88c752eda0be0248c5f8d10fd17d10d"},
+        {"kidney_left", "8f75951c170465ec83fd7834377674844220c36963e7dcbd4d9722aedf4e276b"},
+        {"kidney_left_medulla", "b10ff68e2bd359c41b5b9fe7202b7bd51d512451793916e47fbfa236bf38b660"},
+        {"kidney_right", "f87ce7f4a93408d4a54d01d317feefa44e70de2e823f5794382838b8e49ef041"},
+        {"liver", "2c2d6ad01f4ff4a63180ed2905c13923c516eeffc8b52e76f0a8efdf152a5d98"},
+        {"muscle_back_left", "f78fa874d69e2ff9c024aa98017c5f281a0e93441cd2c5cd712a2f7c65a5d517"},
+        {"muscle_back_right", "10be81073740426dac89cceb85940d9ca4d869106934de942f589ad65cf65844"},
+        {"skin", "d0a6d048d22091e010076d7fa35ed1d6c96216d8eb7a2b456556daa4238ccb0d"},
+        {"stomach", "b3ad1c51e488c25c9ea015c78528a48e2cea92c8492ef6b1ca9892ff0abb3cde"},
+        {"stomach_contents", "156a935e92c917cb8b33d5c0f90a85da9dc62aaf3e5e71031177938331b72c01"},
+        {"vertebra", "650a5a3c6b1d560c102d2c9d559d0132e8af11a3bc828aed1f1799687cee91ff"},
+        {"vertebra_ct", "c52d51edf6e77775d72087d1dd56f6b59161a3e5d71a0ea68e1f60928c19c462"},
+        {"vertebra_marrow", "c04d2da83cdb2e4aa3992cad424806c4632fe8e0070f2d7181d08c76d04a42b4"},
+    };
+    const ingest::Phantom& p = phantom();
+    PhantomResolver resolver(p);
+    const fs::path old = fs::path(CRYOATLAS_SOURCE_DIR) / "tests" / "data" / "recipe-format1";
+    int checked = 0;
+    for (const auto& f : recipes()) {
+        const segment::Recipe r = segment::readRecipe(f.string());
+        ASSERT_EQ(r.readFormat, 2) << f;
+        ASSERT_TRUE(formatOne.count(r.object)) << r.object;
+        EXPECT_EQ(segment::runRecipe(r, resolver).hash, formatOne.at(r.object)) << r.object;
+        const fs::path f1 = old / f.filename();
+        ASSERT_TRUE(fs::exists(f1)) << f1;
+        const segment::Recipe r1 = segment::readRecipe(f1.string());
+        ASSERT_EQ(r1.readFormat, 1);
+        EXPECT_EQ(segment::runRecipe(r1, resolver).hash, formatOne.at(r.object)) << f1;
+        ++checked;
+    }
+    EXPECT_EQ(checked, int(formatOne.size()));
 }
 
 TEST(PhantomRecipes, RunsAreBitIdenticalAcrossThreadsAndRuns) {

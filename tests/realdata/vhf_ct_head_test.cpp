@@ -102,7 +102,9 @@ TEST(VhfCtHead, IngestCommitReplayRenderSkullAndSkin) {
     }
     nlohmann::json outside = nlohmann::json::parse(readFile(kExample / "skull.recipe.json"));
     outside["object"] = "bone outside the body";
-    outside["logical"] = {{{"op", "subtract"}, {"entry", {{"name", "skin"}, {"version", 1}}}}};
+    outside["steps"].push_back({{"op", "logical"},
+                                {"operation", "subtract"},
+                                {"entry", {{"name", "skin"}, {"version", 1}}}});
     writeFile(dir / "outside.recipe.json", outside.dump());
     const nlohmann::json dry = parseJson(
         runCli("segment " + a + " --recipe " + quoted(dir / "outside.recipe.json") + " --json",

@@ -61,7 +61,8 @@ PolygonFile readPolygons(const fs::path& path) {
     for (const auto& c : j.at("classes")) {
         LabelledOutlines lc{c.at("label").get<std::string>(), {}};
         for (const auto& o : c.at("outlines")) {
-            segment::Outline outline{o.at("z").get<int64_t>(), {}};
+            segment::Outline outline;
+            outline.plane = {2, o.at("z").get<int64_t>()};
             for (const auto& v : o.at("polygon")) outline.polygon.push_back({v.at(0), v.at(1)});
             lc.outlines.push_back(outline);
         }
