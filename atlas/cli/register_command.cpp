@@ -1,12 +1,20 @@
 // cryoatlas register ATLAS --source MOVING --to FIXED --landmarks FILE --model M
 // Fits the moving source's scanner frame to the fixed source's world from landmark pairs, prints
 // each landmark's residual and the RMS in mm, and records the transform.
+// cryoatlas register ATLAS --source MOVING --to FIXED --segments FILE --name NEW
+// The per-zoom-segment registration (ingest/zoom_segments.h) of a label stack whose camera zoom
+// changed between runs of slices (the LBL frog's masks against its photos): one 2-D similarity
+// per segment, printed with its residuals, and the moving stack resampled by them (nearest
+// neighbour) onto the fixed source's grid as a new source NEW, whose provenance records the fits.
+// No single transform of the catalog can express it, so the result is a source of its own.
 #include <cstdio>
 
 #include "atlas/cli/context.h"
 #include "atlas/cli/register_run.h"
+#include "atlas/cli/source_io.h"
 #include "atlas/core/error.h"
 #include "ingest/registration.h"
+#include "ingest/zoom_segments.h"
 #include "store/atlas.h"
 
 namespace cryoatlas::cli {
@@ -14,7 +22,7 @@ namespace cryoatlas::cli {
 namespace {
 
 struct RegisterOptions {
-    std::string atlas, source, to, landmarks, model = "affine";
+    std::string atlas, source, to, landmarks, segments, name, model = "affine";
 };
 
 glm::dvec3 apply(const glm::dmat4& m, const glm::dvec3& p) {
@@ -83,7 +91,77 @@ RegisterOutcome registerWithLandmarks(store::Atlas& atlas, const std::string& mo
 
 namespace {
 
+void runSegments(const RegisterOptions& o, Context& ctx) {
+    store::Atlas atlas = store::Atlas::open(o.atlas);
+    const store::SourceRecord moving = atlas.source(o.source), fixed = atlas.source(o.to);
+    if (moving.voxelType != VoxelType::UInt8)
+        throw UsageError("--segments resamples a uint8 label stack, but source '" + moving.name +
+                         "' is " + std::string(voxelTypeName(moving.voxelType)));
+    if (moving.dims[2] != fixed.dims[2])
+        throw UsageError("--segments maps slice k of '" + moving.name + "' to slice k of '" +
+                         fixed.name + "', but they have " + std::to_string(moving.dims[2]) + " and " +
+                         std::to_string(fixed.dims[2]) + " slices; ingest them so they correspond");
+    const std::vector<ingest::ZoomSegment> segments = ingest::readZoomSegmentFile(o.segments);
+    std::vector<ingest::SegmentSimilarity> fits;
+    for (const ingest::ZoomSegment& s : segments) fits.push_back(ingest::fitZoomSegment(s));
+
+    const double mmPerPixel = fixed.geometry.spacing.x;
+    std::string text = "registered " + moving.name + " to " + fixed.name + " by " +
+                       std::to_string(fits.size()) + " zoom segment(s)\n";
+    nlohmann::json jFits = nlohmann::json::array();
+    for (size_t i = 0; i < fits.size(); ++i) {
+        const ingest::SegmentSimilarity& f = fits[i];
+        char line[256];
+        std::snprintf(line, sizeof line,
+                      "  %-12s slices %lld-%lld  scale %.4f  rotation %.3f deg  shift (%.2f, %.2f) "
+                      "px  RMS %.2f px (%.3f mm)\n",
+                      f.name.c_str(), static_cast<long long>(f.firstSlice),
+                      static_cast<long long>(f.lastSlice), f.scale, f.rotationDeg, f.translation.x,
+                      f.translation.y, f.rmsPx, f.rmsPx * mmPerPixel);
+        text += line;
+        nlohmann::json residuals = nlohmann::json::array();
+        for (size_t k = 0; k < f.residualsPx.size(); ++k) {
+            std::snprintf(line, sizeof line, "      %-20s slice %4lld  residual %.2f px\n",
+                          segments[i].pairs[k].name.c_str(),
+                          static_cast<long long>(segments[i].pairs[k].slice), f.residualsPx[k]);
+            text += line;
+            residuals.push_back({{"name", segments[i].pairs[k].name}, {"residualPx", f.residualsPx[k]}});
+        }
+        nlohmann::json m = nlohmann::json::array();
+        for (int r = 0; r < 3; ++r) m.push_back({f.fixedFromMoving[0][r], f.fixedFromMoving[1][r], f.fixedFromMoving[2][r]});
+        jFits.push_back({{"name", f.name},
+                         {"slices", {f.firstSlice, f.lastSlice}},
+                         {"scale", f.scale},
+                         {"rotationDeg", f.rotationDeg},
+                         {"translationPx", {f.translation.x, f.translation.y}},
+                         {"fixedFromMoving", m},
+                         {"rmsPx", f.rmsPx},
+                         {"pairs", residuals}});
+    }
+    const AnyVolume labels = loadSource(atlas, moving);
+    AnyVolume resampled = ingest::resampleZoomSegments(std::get<Volume<uint8_t>>(labels), fits,
+                                                       fixed.dims, fixed.geometry);
+    const nlohmann::json provenance = {{"registeredFrom", moving.name},
+                                       {"to", fixed.name},
+                                       {"segmentsFile", o.segments},
+                                       {"segments", jFits}};
+    const store::SourceRecord added =
+        storeSource(atlas, o.name, moving.modality, resampled, provenance);
+    text += "  -> source " + added.name + " (" + formatDims(added.dims) + ", the grid of " +
+            fixed.name + ")";
+    ctx.result({{"source", moving.name}, {"to", fixed.name}, {"name", added.name},
+                {"contentHash", added.contentHash}, {"segments", jFits}},
+               text);
+}
+
 void run(const RegisterOptions& o, Context& ctx) {
+    if (!o.segments.empty()) {
+        if (o.name.empty()) throw UsageError("--segments writes a new source: give its --name");
+        runSegments(o, ctx);
+        return;
+    }
+    if (o.landmarks.empty()) throw UsageError("give --landmarks FILE (or --segments FILE --name NEW)");
+    if (!o.name.empty()) throw UsageError("--name goes with --segments");
     const ingest::TransformModel model = [&] {
         try {
             return ingest::parseTransformModel(o.model);
@@ -104,10 +182,16 @@ void addRegisterCommand(CLI::App& app, Context& ctx) {
     cmd->add_option("atlas", o->atlas, "atlas directory")->required();
     cmd->add_option("--source", o->source, "the moving source")->required();
     cmd->add_option("--to", o->to, "the fixed source")->required();
-    cmd->add_option("--landmarks", o->landmarks,
-                    "JSON {\"units\": \"voxel\"|\"mm\", \"pairs\": [{\"name\", \"moving\": [x,y,z], "
-                    "\"fixed\": [x,y,z]}]}")
-        ->required();
+    auto* landmarks = cmd->add_option(
+        "--landmarks", o->landmarks,
+        "JSON {\"units\": \"voxel\"|\"mm\", \"pairs\": [{\"name\", \"moving\": [x,y,z], "
+        "\"fixed\": [x,y,z]}]}");
+    cmd->add_option("--segments", o->segments,
+                    "per-zoom-segment 2-D similarities instead: JSON {\"units\": \"pixel\", "
+                    "\"segments\": [{\"name\", \"slices\": [first, last], \"pairs\": [{\"name\", "
+                    "\"slice\", \"moving\": [x,y], \"fixed\": [x,y]}]}]}")
+        ->excludes(landmarks);
+    cmd->add_option("--name", o->name, "with --segments: the new source on the fixed grid");
     cmd->add_option("--model", o->model, "translation-scale, similarity or affine")
         ->capture_default_str();
     addCommonOptions(*cmd, ctx, false);
