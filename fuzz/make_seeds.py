@@ -197,11 +197,52 @@ put("zoom_segments", "overlap.json", zoom([("a", [0, 9], []), ("b", [5, 20], [])
 put("zoom_segments", "outside.json", zoom([("a", [0, 9], [(10, [0, 0], [0, 0])])]))
 
 # ---- recipes and scenes: the examples, compacted, and a few near-valid variants ----
+# Format 2 (the examples) and format 1 (tests/data/recipe-format1, migrated on load).
 for f in sorted((ROOT / "examples" / "phantom").glob("*.recipe.json")):
     put("recipe", "ok_" + f.name, json.dumps(json.loads(f.read_text()), separators=(",", ":")))
+for f in sorted((ROOT / "tests" / "data" / "recipe-format1").glob("*.recipe.json")):
+    put("recipe", "ok_format1_" + f.name, json.dumps(json.loads(f.read_text()), separators=(",", ":")))
 liver = json.loads((ROOT / "examples" / "phantom" / "liver.recipe.json").read_text())
-variant = dict(liver, region={"box": {"min": [0, 0, 0], "max": [9223372036854775806, 1, 1]}})
+variant = json.loads(json.dumps(liver))
+variant["steps"][1]["box"]["max"] = [9223372036854775806, 1, 1]
 put("recipe", "box_max.json", json.dumps(variant))
+h = "0" * 64
+put("recipe", "ok_every_step.json", json.dumps({
+    "format": "cryoatlas-recipe-2", "source": {"name": "ct", "hash": h},
+    "sources": [{"name": "full", "hash": "1" * 64}],
+    "steps": [
+        {"op": "classify", "threshold": {"lo": 550, "hi": 3071}},
+        {"op": "classify", "mode": "union", "imported": {"file": "/x.seg.nrrd", "hash": h, "label": 2, "layer": 1}},
+        {"op": "region", "inside": {"name": "body", "version": 2}},
+        {"op": "region", "box": {"min": [-1.5, 0, 2], "max": [10, 20, 30], "unit": "mm"}},
+        {"op": "region", "sphere": {"centre": [1, 2, 3], "radius": 4}},
+        {"op": "region", "cylinder": {"from": [0, 0, 0], "to": [0, 0, 9], "radius": 2}},
+        {"op": "close", "radius": 1.5, "unit": "mm", "element": "18"},
+        {"op": "margin", "distance": -2},
+        {"op": "hollow", "thickness": 1, "side": "centred"},
+        {"op": "fill-holes", "axis": "y", "connectivity": 26},
+        {"op": "components", "select": "n-largest", "count": 2, "connectivity": 6},
+        {"op": "components", "select": "remove-seeds", "seedUnits": "mm", "seeds": [[1.5, 2, 3]]},
+        {"op": "components", "select": "min-size", "minSize": 2.5, "minSizeUnit": "mm3"},
+        {"op": "smooth", "method": "median", "radius": 1},
+        {"op": "smooth", "method": "gaussian", "sigma": 0.8},
+        {"op": "logical", "operation": "subtract", "entry": {"name": "vessels", "version": 1}},
+        {"op": "edit", "mode": "remove", "polygon": {"axis": "x", "slice": 3, "points": [[0, 0], [4, 0], [4, 4]]}},
+        {"op": "edit", "mode": "add", "brush": {"radius": 2, "points": [[1, 2, 3], [4, 5, 6]], "axis": "z"}},
+        {"op": "fill-between-slices", "axis": "z", "outlines": [
+            {"slice": 1, "polygon": [[0, 0], [4, 0], [4, 4]]}, {"slice": 9, "polygon": [[1, 1], [3, 1], [3, 3]]}]}]}))
+put("recipe", "ok_outline_on_other_source.json", json.dumps({
+    "format": "cryoatlas-recipe-2", "source": {"name": "rgb", "hash": h},
+    "sources": [{"name": "full", "hash": "1" * 64}],
+    "steps": [{"op": "classify", "ellipsoids": {"classes": [{"f": 3, "outlines": [
+        {"axis": "y", "slice": 4, "polygon": [[0, 0], [9, 0], [9, 9]], "source": "full"}]}]}}]}))
+put("recipe", "unpinned_outline_source.json", json.dumps({
+    "format": "cryoatlas-recipe-2", "source": {"name": "rgb", "hash": h},
+    "steps": [{"op": "classify", "ellipsoids": {"classes": [{"f": 3, "outlines": [
+        {"axis": "y", "slice": 4, "polygon": [[0, 0], [9, 0], [9, 9]], "source": "full"}]}]}}]}))
+put("recipe", "format1_fields_in_format2.json", json.dumps({
+    "format": "cryoatlas-recipe-2", "source": {"name": "ct", "hash": h},
+    "classifier": {"kind": "threshold", "lo": 1, "hi": 2}, "steps": [{"op": "close", "radius": 1}]}))
 put("recipe", "ok_threshold_inside.json", json.dumps({
     "format": "cryoatlas-recipe-1", "source": {"name": "ct", "hash": "0" * 64},
     "classifier": {"kind": "threshold", "lo": 550, "hi": 3071},
@@ -210,10 +251,10 @@ put("recipe", "ok_threshold_inside.json", json.dumps({
     "components": {"select": "seeds", "connectivity": 6, "seedUnits": "mm", "seeds": [[1.5, 2, 3]]},
     "logical": [{"op": "subtract", "entry": {"name": "vessels", "version": 1}}],
     "edits": [{"z": 3, "mode": "remove", "polygon": [[0, 0], [4, 0], [4, 4]]}]}))
-put("recipe", "not_json.json", '{"format": "cryoatlas-recipe-1", ')
+put("recipe", "not_json.json", '{"format": "cryoatlas-recipe-2", ')
 put("recipe", "lo_above_hi.json", json.dumps({
-    "format": "cryoatlas-recipe-1", "source": {"name": "ct", "hash": "0" * 64},
-    "classifier": {"kind": "threshold", "lo": 10, "hi": -10}}))
+    "format": "cryoatlas-recipe-2", "source": {"name": "ct", "hash": "0" * 64},
+    "steps": [{"op": "classify", "threshold": {"lo": 10, "hi": -10}}]}))
 
 for f in sorted((ROOT / "examples" / "phantom").glob("*.scene.json")):
     put("scene", "ok_" + f.name, json.dumps(json.loads(f.read_text()), separators=(",", ":")))
@@ -325,7 +366,7 @@ write_dict("nifti", ["\x5c\x01\x00\x00", "\x00\x00\x01\x5c", "\x1c\x02\x00\x00",
 write_dict("volume_file", nrrd_words + meta_words + ["n+1\x00", "\x5c\x01\x00\x00"])
 write_dict("landmarks", json_words + ['"units":', '"pairs":', '"name":', '"moving":', '"fixed":',
                                       '"voxel"', '"mm"'])
-write_dict("recipe", json_words + schema_words("recipe"))
+write_dict("recipe", json_words + schema_words("recipe") + schema_words("recipe-1"))
 write_dict("label_file", nrrd_words + ["Segment0_", "Segment1_", "_ID:=", "_Name:=",
                                        "_LabelValue:=", "_Layer:=", "_Color:=",
                                        "_ColorAutoGenerated:=", "_Tags:=", "list", ":=",
