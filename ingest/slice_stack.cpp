@@ -128,7 +128,7 @@ std::vector<fs::path> listSliceFiles(const std::vector<std::string>& inputs,
         if (!drop) kept.push_back(f);
     }
     for (size_t i = 0; i < skip.size(); ++i)
-        if (!used[i]) throw InputError("--skip " + skip[i] + " matches no slice file");
+        if (!used[i]) throw InputError("skip " + skip[i] + " matches no slice file", "skip");
     if (kept.empty()) throw InputError("no slice images found in the given inputs");
     return kept;
 }

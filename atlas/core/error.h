@@ -1,6 +1,10 @@
 // The exception hierarchy of cryoatlas. Library code throws these at module boundaries; only the
-// CLI catches them, prints one line and picks the exit status. Every message names the file or
-// parameter that is wrong and, where it can, the values that would be valid.
+// front ends catch them: the CLI prints one line and picks the exit status, the HTTP API answers
+// with one JSON error object and a status code. Every message names the file or parameter that
+// is wrong and, where it can, the values that would be valid. An error about one field of a
+// request carries that field's name as the library knows it ("name", "expectVersion",
+// "overlaps"); each front end maps it to its own spelling (a CLI flag, a JSON pointer), so no
+// library message speaks of flags.
 #pragma once
 
 #include <stdexcept>
@@ -11,7 +15,16 @@ namespace cryoatlas {
 /// Base of every cryoatlas error.
 class Error : public std::runtime_error {
 public:
-    explicit Error(const std::string& what) : std::runtime_error(what) {}
+    explicit Error(const std::string& what, std::string field = {}, std::string suggestion = {})
+        : std::runtime_error(what), mField(std::move(field)), mSuggestion(std::move(suggestion)) {}
+    /// The request field the error is about (camelCase, as in the JSON requests), or empty.
+    const std::string& field() const { return mField; }
+    /// A value of field() that would do what the requester wants, when there is one ("select
+    /// what is part of the group instead": field "under", suggestion the group's name).
+    const std::string& suggestion() const { return mSuggestion; }
+
+private:
+    std::string mField, mSuggestion;
 };
 
 /// Bad input data: a truncated, corrupt or inconsistent file, NaN in a parameter, and so on.
@@ -46,6 +59,13 @@ public:
 
 /// The operating system refused: a write, a rename, an fsync.
 class IoError : public Error {
+public:
+    using Error::Error;
+};
+
+/// The work was cancelled by its requester (a job's cancel, a superseded render) before it
+/// finished; nothing it would have written was written.
+class CancelledError : public Error {
 public:
     using Error::Error;
 };

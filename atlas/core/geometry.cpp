@@ -18,6 +18,13 @@ glm::dmat4 Geometry::worldFromVoxel() const { return registration * scannerFromV
 
 glm::dmat4 Geometry::voxelFromWorld() const { return glm::inverse(worldFromVoxel()); }
 
+Geometry subGridGeometry(const Geometry& g, const Dims& begin) {
+    Geometry out = g;
+    out.origin = g.origin + g.direction * (g.spacing * glm::dvec3(double(begin[0]), double(begin[1]),
+                                                                 double(begin[2])));
+    return out;
+}
+
 double Geometry::voxelVolumeMm3() const {
     return std::abs(glm::determinant(glm::dmat3(worldFromVoxel())));
 }

@@ -37,6 +37,10 @@ struct Geometry {
     friend bool operator==(const Geometry&, const Geometry&) = default;
 };
 
+/// The geometry of the sub-grid whose voxel (0, 0, 0) is voxel `begin` of `g`: the same spacing,
+/// direction and registration, the origin moved so that every voxel keeps its world position.
+Geometry subGridGeometry(const Geometry& g, const Dims& begin);
+
 /// Product of the dims (number of voxels).
 inline int64_t voxelCount(const Dims& d) { return d[0] * d[1] * d[2]; }
 

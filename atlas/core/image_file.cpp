@@ -119,6 +119,29 @@ void writeImageFile(const fs::path& file, int width, int height, int channels, i
     if (rc != 0) throw IoError("cannot write " + file.string() + ": " + err);
 }
 
+std::vector<unsigned char> encodeImage(const std::string& format, int width, int height,
+                                       int channels, const void* pixels, int level) {
+    if (format != "png" && format != "jpeg")
+        throw UsageError("image format '" + format + "' cannot be encoded; valid: png, jpeg", "format");
+    if (format == "png" && (level < 0 || level > 9))
+        throw UsageError("PNG compression level " + std::to_string(level) + ": valid: 0 to 9");
+    if (format == "jpeg" && (level < 1 || level > 100))
+        throw UsageError("JPEG quality " + std::to_string(level) + ": valid: 1 to 100", "quality");
+    if (width <= 0 || height <= 0 || (channels != 1 && channels != 3) || !pixels)
+        throw UsageError("cannot encode an image of " + std::to_string(width) + "x" +
+                         std::to_string(height) + "x" + std::to_string(channels));
+    void* buffer = nullptr;
+    size_t size = 0;
+    char err[512] = {};
+    const int rc = api().encode(format.c_str(), width, height, channels, pixels, level, &buffer,
+                                &size, err, sizeof err);
+    if (rc != 0) throw IoError("cannot encode a " + format + " image: " + err);
+    std::vector<unsigned char> out(static_cast<unsigned char*>(buffer),
+                                   static_cast<unsigned char*>(buffer) + size);
+    api().freeBuffer(buffer);
+    return out;
+}
+
 void writeFloatImageFile(const fs::path& file, int width, int height,
                          const std::vector<std::string>& channelNames, const float* pixels) {
     if (width <= 0 || height <= 0)

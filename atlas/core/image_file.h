@@ -61,6 +61,13 @@ private:
 void writeImageFile(const std::filesystem::path& file, int width, int height, int channels,
                     int bits, const void* pixels, int compression = 6);
 
+/// An 8-bit image of 1 or 3 channels (interleaved, rows top to bottom) encoded in memory as a
+/// PNG file's bytes (level = zlib compression 0..9; 0 and 1 skip the row filters, for speed) or
+/// a JPEG file's (level = quality 1..100). UsageError for another format or level, IoError when
+/// the encoder fails. Thread-safe.
+std::vector<unsigned char> encodeImage(const std::string& format, int width, int height,
+                                       int channels, const void* pixels, int level);
+
 /// Writes 32-bit float pixels (interleaved in the order of `channelNames`, rows top to bottom;
 /// width * height * channelNames.size() values, in whatever unit the caller uses: linear
 /// radiance, depth in mm, unit normals) as a ZIP-compressed OpenEXR file with those channel names

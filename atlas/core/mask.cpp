@@ -58,4 +58,18 @@ std::string hashMask(const Mask& mask) {
     return h.hex();
 }
 
+MaskDelta compareMasks(const Mask& before, const Mask& after) {
+    if (before.dims() != after.dims())
+        throw UsageError("masks on a " + formatDims(before.dims()) + " and a " +
+                         formatDims(after.dims()) + " grid cannot be compared voxel by voxel");
+    MaskDelta d;
+    for (int64_t i = 0; i < before.wordCount(); ++i) {
+        const uint64_t a = before.words()[i], b = after.words()[i];
+        d.added += std::popcount(b & ~a);
+        d.removed += std::popcount(a & ~b);
+        d.unchanged += std::popcount(a & b);
+    }
+    return d;
+}
+
 }  // namespace cryoatlas

@@ -73,6 +73,13 @@ private:
     std::vector<uint64_t> mWords;
 };
 
+/// How `after` differs from `before` (same dims): voxels set only in after, only in before, and
+/// in both. One popcount pass over the words. UsageError when the dims differ.
+struct MaskDelta {
+    int64_t added = 0, removed = 0, unchanged = 0;
+};
+MaskDelta compareMasks(const Mask& before, const Mask& after);
+
 /// Content hash of a mask: SHA-256 over "cryoatlas-mask-v1 XxYxZ\n" and the bit words, row by
 /// row (padding bits are always zero); geometry is not hashed.
 std::string hashMask(const Mask& mask);

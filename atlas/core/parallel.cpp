@@ -12,8 +12,9 @@ struct ThreadLimit::Impl {
 };
 
 ThreadLimit::ThreadLimit(int threads) : mImpl(std::make_unique<Impl>()) {
-    if (threads < 0) throw UsageError("--threads must be >= 0 (0 = all cores), got " +
-                                      std::to_string(threads));
+    if (threads < 0)
+        throw UsageError("threads must be >= 0 (0 = all cores), got " + std::to_string(threads),
+                         "threads");
     if (threads > 0)
         mImpl->control = std::make_unique<tbb::global_control>(
             tbb::global_control::max_allowed_parallelism, size_t(threads));

@@ -1,6 +1,9 @@
-// Progress reporting for long work (ingest, phantom, later segment and render). Library code
-// receives a Progress& and calls advance() from any thread; the CLI backs it with a terminal bar
-// (rate and ETA) when stderr is a terminal. Progress::none() reports nowhere.
+// Progress reporting and cancellation for long work (ingest, phantom, recipe runs, renders).
+// Library code receives a Progress& and calls advance() from any thread, and checkCancelled() at
+// points where stopping leaves nothing half-done (between recipe steps, between render tiles);
+// the CLI backs it with a terminal bar (rate and ETA) when stderr is a terminal, the HTTP server
+// with a job's progress events and its cancel. Progress::none() reports nowhere and is never
+// cancelled.
 #pragma once
 
 #include <atomic>
@@ -25,6 +28,12 @@ public:
     int64_t done() const { return mDone.load(std::memory_order_relaxed); }
     int64_t total() const { return mTotal; }
 
+    /// Asks the work to stop at its next checkpoint. Thread-safe.
+    void cancel() { mCancelled.store(true, std::memory_order_relaxed); }
+    bool cancelled() const { return mCancelled.load(std::memory_order_relaxed); }
+    /// Throws CancelledError when cancel() was called. Thread-safe; cheap enough for inner loops.
+    void checkCancelled() const;
+
     /// A shared reporter that shows nothing.
     static Progress& none();
 
@@ -32,6 +41,7 @@ protected:
     virtual void onAdvance(int64_t done) { (void)done; }
     int64_t mTotal = 0;
     std::atomic<int64_t> mDone{0};
+    std::atomic<bool> mCancelled{false};
 };
 
 }  // namespace cryoatlas

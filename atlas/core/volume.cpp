@@ -1,5 +1,7 @@
 #include "atlas/core/volume.h"
 
+#include <algorithm>
+
 namespace cryoatlas {
 
 VoxelType voxelTypeOf(const AnyVolume& v) {
@@ -37,6 +39,27 @@ AnyVolume makeVolume(VoxelType t, const Dims& dims, const Geometry& g) {
         case VoxelType::Rgb8: return Volume<Rgb8>(dims, Rgb8{}, g);
     }
     throw UsageError("makeVolume: unknown voxel type");
+}
+
+AnyVolume cropVolume(const AnyVolume& v, const Dims& begin, const Dims& end) {
+    const Dims& d = dimsOf(v);
+    Dims b{}, e{};
+    for (size_t a = 0; a < 3; ++a) {
+        b[a] = std::clamp<int64_t>(begin[a], 0, d[a]);
+        e[a] = std::clamp<int64_t>(end[a], b[a], d[a]);
+    }
+    return std::visit(
+        [&](const auto& src) -> AnyVolume {
+            using V = std::decay_t<decltype(src)>;
+            V out({e[0] - b[0], e[1] - b[1], e[2] - b[2]}, typename V::value_type{},
+                  subGridGeometry(src.geometry(), b));
+            for (int64_t z = b[2]; z < e[2]; ++z)
+                for (int64_t y = b[1]; y < e[1]; ++y)
+                    std::copy(&src(b[0], y, z), &src(b[0], y, z) + (e[0] - b[0]),
+                              &out(0, y - b[1], z - b[2]));
+            return out;
+        },
+        v);
 }
 
 }  // namespace cryoatlas

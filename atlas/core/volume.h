@@ -87,4 +87,8 @@ size_t byteCount(const AnyVolume& v);
 /// An empty volume of the given type and dims, zero-filled.
 AnyVolume makeVolume(VoxelType t, const Dims& dims, const Geometry& g = {});
 
+/// The sub-volume of voxels begin <= index < end (clipped to the volume), copied, with the
+/// geometry that keeps every voxel where it was in the world (subGridGeometry).
+AnyVolume cropVolume(const AnyVolume& v, const Dims& begin, const Dims& end);
+
 }  // namespace cryoatlas

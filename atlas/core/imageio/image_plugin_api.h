@@ -8,8 +8,8 @@
 
 extern "C" {
 
-/* 2: added readFloat, channelName and writeFloat. */
-enum { kCryoatlasImageApiVersion = 2 };
+/* 2: added readFloat, channelName and writeFloat. 3: added encode and freeBuffer. */
+enum { kCryoatlasImageApiVersion = 3 };
 
 struct CryoatlasImageSpec {
     int width, height, depth, channels;
@@ -39,6 +39,13 @@ struct CryoatlasImageApi {
     int (*writeFloat)(const char* path, int width, int height, int channels,
                       const char* const* channelNames, const float* pixels, char* err,
                       size_t errSize);
+    /* Since version 3. */
+    /* An 8-bit image encoded in memory as "png" or "jpeg" (quality 1..100 for JPEG, compression
+       level 0..9 for PNG); the bytes in *out (free them with freeBuffer), their count in *size.
+       0 on success, 1 for an unknown format, 2 for a failed encoding. */
+    int (*encode)(const char* format, int width, int height, int channels, const void* pixels,
+                  int level, void** out, size_t* size, char* err, size_t errSize);
+    void (*freeBuffer)(void* buffer);
 };
 
 /* The one symbol the plugin exports. */

@@ -1,11 +1,14 @@
 // The OpenImageIO side of atlas/core/image_file.h (see there for why it is a plugin). Built as the
 // module libcryoatlas_imageio.so; nothing but these functions is exported.
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "atlas/core/imageio/image_plugin_api.h"
 
@@ -121,6 +124,44 @@ int writeFloatImage(const char* path, int width, int height, int channels,
     return writeWhole(*out, path, spec, pixels, err, errSize);
 }
 
+int encodeImage(const char* format, int width, int height, int channels, const void* pixels,
+                int level, void** out, size_t* size, char* err, size_t errSize) {
+    const std::string f = format;
+    if (f != "png" && f != "jpeg") {
+        setError(err, errSize, "unknown format (valid: png, jpeg)");
+        return 1;
+    }
+    const std::string name = f == "png" ? "memory.png" : "memory.jpg";
+    auto output = createOutput(name.c_str(), err, errSize);
+    if (!output) return 1;
+    std::vector<unsigned char> bytes;
+    OIIO::Filesystem::IOVecOutput proxy(bytes);
+    OIIO::ImageSpec spec{width, height, channels, OIIO::TypeDesc::UINT8};
+    if (f == "png") {
+        spec.attribute("png:compressionLevel", level);
+        // Filters only pay with compression; with none (level 0) they cost time for nothing.
+        if (level <= 1) spec.attribute("png:filter", 8 /* PNG_FILTER_NONE */);
+    } else {
+        spec.attribute("CompressionQuality", level);
+    }
+    if (!output->set_ioproxy(&proxy)) {
+        setError(err, errSize, "the encoder cannot write to memory");
+        return 2;
+    }
+    if (const int rc = writeWhole(*output, name.c_str(), spec, pixels, err, errSize)) return rc;
+    void* buffer = std::malloc(bytes.size() ? bytes.size() : 1);
+    if (!buffer) {
+        setError(err, errSize, "out of memory");
+        return 2;
+    }
+    std::memcpy(buffer, bytes.data(), bytes.size());
+    *out = buffer;
+    *size = bytes.size();
+    return 0;
+}
+
+void freeBuffer(void* buffer) { std::free(buffer); }
+
 const CryoatlasImageApi kApi = {
     .version = kCryoatlasImageApiVersion,
     .open = openImage,
@@ -130,6 +171,8 @@ const CryoatlasImageApi kApi = {
     .readFloat = readFloatImage,
     .channelName = channelName,
     .writeFloat = writeFloatImage,
+    .encode = encodeImage,
+    .freeBuffer = freeBuffer,
 };
 
 }  // namespace
