@@ -624,7 +624,8 @@ RayHit traceRay(const Scene& scene, const std::vector<RenderEntry>& entries, con
     return out;
 }
 
-RenderResult renderScene(const Scene& scene, const std::vector<RenderEntry>& entries, bool threaded) {
+RenderResult renderScene(const Scene& scene, const std::vector<RenderEntry>& entries, bool threaded,
+                         const Progress* progress) {
     using Clock = std::chrono::steady_clock;
     const auto start = Clock::now();
     const Context ctx = makeContext(scene, entries);
@@ -647,6 +648,7 @@ RenderResult renderScene(const Scene& scene, const std::vector<RenderEntry>& ent
         std::vector<Hit> fronts;
         Scratch scratch;
         for (int y = y0; y < y1; ++y) {
+            if (progress) progress->checkCancelled();
             Counters& n = rowCounters[size_t(y)];
             for (int x = 0; x < w; ++x) {
                 glm::dvec3 sum(0.0);

@@ -32,6 +32,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "atlas/core/progress.h"
 #include "render/camera.h"
 #include "render/render_entry.h"
 #include "render/scene.h"
@@ -73,9 +74,11 @@ Box entriesBounds(const std::vector<RenderEntry>& entries);
 /// Renders `entries` as the scene says (its camera, cuts, light, quality and image size; its
 /// selectors are not consulted: `entries` is what they resolved to). Entries must have resolved
 /// sources (resolveSources). Throws InputError on an invalid scene value. Threaded over rows
-/// when `threaded`; the image does not depend on the thread count.
+/// when `threaded`; the image does not depend on the thread count. With `progress`, each row
+/// first checks whether the frame was cancelled (CancelledError: a superseded frame stops within
+/// a row's time).
 RenderResult renderScene(const Scene& scene, const std::vector<RenderEntry>& entries,
-                         bool threaded = true);
+                         bool threaded = true, const Progress* progress = nullptr);
 
 /// One ray's front-most hit, for tests: nullopt-like `hit == false` when nothing is hit.
 struct RayHit {

@@ -55,6 +55,9 @@ public:
     int64_t bytesTouched() const;
     /// Total bytes of the voxels.
     int64_t bytes() const;
+    /// The voxels themselves (dims, x fastest, of type()), for readers that take whole slices
+    /// (the slice views); reading them is not recorded as touched.
+    const void* voxels() const { return mVoxels; }
 
     static constexpr double kGradientHalfWidth = 0.75;
 

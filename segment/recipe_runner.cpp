@@ -37,8 +37,16 @@ class Run {
 public:
     Run(const Recipe& recipe, RecipeResolver& resolver, const RunOptions& options, RecipeResult& out)
         : mRecipe(recipe), mResolver(resolver), mThreaded(options.threaded), mOut(out),
-          mSource(resolver.source(recipe.source)), mGeometry(geometryOf(mSource)),
-          mDims(dimsOf(mSource)) {
+          mFull(&resolver.source(recipe.source)), mSource(mFull) {
+        if (options.window) {
+            // The run works on the window's voxels only; voxel coordinates of the recipe (boxes,
+            // polygons, brush points, seeds) are shifted into it, world ones need nothing.
+            mOffset = options.window->begin;
+            mCropped = cropVolume(*mFull, options.window->begin, options.window->end);
+            mSource = &*mCropped;
+        }
+        mGeometry = geometryOf(*mSource);
+        mDims = dimsOf(*mSource);
         mOut.mask = Mask(mDims, mGeometry);
     }
 
@@ -58,18 +66,22 @@ public:
         switch (s.kind) {
             case ClassifyStep::Kind::Ellipsoids: c = classifyColour(s, within); break;
             case ClassifyStep::Kind::Threshold: {
-                if (voxelTypeOf(mSource) == VoxelType::Rgb8)
+                if (voxelTypeOf(*mSource) == VoxelType::Rgb8)
                     throw InputError("a threshold classifies a scalar, but source '" +
                                      mRecipe.source.name + "' is colour; use ellipsoids");
-                c = classifyThreshold(mSource, s.threshold, within, mThreaded);
+                c = classifyThreshold(*mSource, s.threshold, within, mThreaded);
                 break;
             }
             case ClassifyStep::Kind::Imported: {
-                c = mResolver.importedMask(s.imported, mSource, mRecipe.source.name);
-                if (c.dims() != mDims)
+                c = mResolver.importedMask(s.imported, *mFull, mRecipe.source.name);
+                if (c.dims() != dimsOf(*mFull))
                     throw InputError("imported " + s.imported.file + " is on a " +
                                      formatDims(c.dims()) + " grid, the source on " +
-                                     formatDims(mDims));
+                                     formatDims(dimsOf(*mFull)));
+                if (mCropped) {
+                    c.geometry() = geometryOf(*mFull);
+                    c = resampleMask(c, mDims, mGeometry, mThreaded);
+                }
                 break;
             }
         }
@@ -89,7 +101,7 @@ public:
     void operator()(const RegionStep& s) {
         switch (s.kind) {
             case RegionStep::Kind::VoxelBox:
-                mRegion = voxelBoxRegion(mDims, mGeometry, s.voxelMin, s.voxelMax);
+                mRegion = voxelBoxRegion(mDims, mGeometry, shifted(s.voxelMin), shifted(s.voxelMax));
                 break;
             case RegionStep::Kind::WorldBox: mRegion = worldBoxRegion(mDims, mGeometry, s.a, s.b); break;
             case RegionStep::Kind::Sphere:
@@ -125,6 +137,7 @@ public:
             const double n = std::ceil(*s.minVolumeMm3 / v * (1 - 1e-9));
             choice.minimumSize = int64_t(std::clamp(n, 1.0, 9.0e18));
         }
+        for (VoxelIndex& seed : choice.seeds) seed = shifted(seed);
         ComponentSelection sel = selectComponentsCounted(mOut.mask, choice, mThreaded);
         mOut.mask = std::move(sel.mask);
         mOut.componentCount = sel.componentCount;
@@ -145,17 +158,34 @@ public:
 
     void operator()(const EditStep& s) {
         if (s.kind == EditStep::Kind::Polygon) {
-            const Mask slice = rasterizePolygon(s.polygon, s.plane, mDims, "polygon");
-            Mask current = extractSlice(mOut.mask, s.plane);
+            // The whole volume checks the polygon against its slice; a window takes its part.
+            const Dims full = dimsOf(*mFull);
+            const Mask inFull = rasterizePolygon(s.polygon, s.plane, full, "polygon");
+            SlicePlane plane = s.plane;
+            plane.index -= mOffset[size_t(plane.axis)];
+            if (plane.index < 0 || plane.index >= mDims[size_t(plane.axis)]) return;
+            Mask slice = inFull;
+            if (mCropped) {
+                const auto a = planeAxes(plane.axis);
+                slice = Mask({mDims[size_t(a[0])], mDims[size_t(a[1])], 1});
+                for (int64_t v = 0; v < slice.dim(1); ++v)
+                    for (int64_t u = 0; u < slice.dim(0); ++u)
+                        if (inFull.get(u + mOffset[size_t(a[0])], v + mOffset[size_t(a[1])], 0))
+                            slice.set(u, v, 0, true);
+            }
+            Mask current = extractSlice(mOut.mask, plane);
             combineInPlace(current, slice, s.mode == EditMode::Add ? LogicalOp::Union : LogicalOp::Subtract,
                            false);
-            insertSlice(mOut.mask, s.plane, current);
+            insertSlice(mOut.mask, plane, current);
             return;
         }
         BrushStroke stroke = s.brush;
         if (s.brushInMm) {
             const glm::dmat4 voxelFromWorld = mGeometry.voxelFromWorld();
             for (glm::dvec3& p : stroke.points) p = glm::dvec3(voxelFromWorld * glm::dvec4(p, 1.0));
+        } else {
+            for (glm::dvec3& p : stroke.points)
+                p -= glm::dvec3(double(mOffset[0]), double(mOffset[1]), double(mOffset[2]));
         }
         const Mask painted = brushMask(stroke, mDims, mGeometry);
         combineInPlace(mOut.mask, painted, s.mode == EditMode::Add ? LogicalOp::Union : LogicalOp::Subtract,
@@ -183,6 +213,10 @@ public:
     }
 
 private:
+    VoxelIndex shifted(const VoxelIndex& p) const {
+        return {p[0] - mOffset[0], p[1] - mOffset[1], p[2] - mOffset[2]};
+    }
+
     /// The box of the next step when it is a voxel-box region, clipped to the volume: what this
     /// step's classification can be limited to.
     std::optional<VoxelBox> boxOfNextRegion() const {
@@ -190,18 +224,18 @@ private:
         if (!r || r->kind != RegionStep::Kind::VoxelBox) return std::nullopt;
         VoxelBox b;
         for (size_t a = 0; a < 3; ++a) {
-            b.begin[a] = std::min(r->voxelMin[a], mDims[a]);
-            b.end[a] = std::min(r->voxelMax[a] + 1, mDims[a]);
+            b.begin[a] = std::clamp<int64_t>(r->voxelMin[a] - mOffset[a], 0, mDims[a]);
+            b.end[a] = std::clamp<int64_t>(r->voxelMax[a] + 1 - mOffset[a], 0, mDims[a]);
             b.end[a] = std::max(b.end[a], b.begin[a]);
         }
         return b;
     }
 
     Mask classifyColour(const ClassifyStep& s, const std::optional<VoxelBox>& within) {
-        const auto* rgb = std::get_if<Volume<Rgb8>>(&mSource);
+        const auto* rgb = std::get_if<Volume<Rgb8>>(mSource);
         if (!rgb)
             throw InputError("ellipsoids classify colour, but source '" + mRecipe.source.name +
-                             "' is " + std::string(voxelTypeName(voxelTypeOf(mSource))) +
+                             "' is " + std::string(voxelTypeName(voxelTypeOf(*mSource))) +
                              "; use a threshold");
         StepFits fits{mIndex, {}};
         EllipsoidSet set;
@@ -230,7 +264,7 @@ private:
     }
 
     const Volume<Rgb8>& outlineSource(const Outline& o, const std::string& field) {
-        if (o.source.empty() || o.source == mRecipe.source.name) return std::get<Volume<Rgb8>>(mSource);
+        if (o.source.empty() || o.source == mRecipe.source.name) return std::get<Volume<Rgb8>>(*mFull);
         for (const SourceRef& ref : mRecipe.sources)
             if (ref.name == o.source) {
                 const AnyVolume& v = mResolver.source(ref);
@@ -260,7 +294,10 @@ private:
     RecipeResolver& mResolver;
     bool mThreaded;
     RecipeResult& mOut;
-    const AnyVolume& mSource;
+    const AnyVolume* mFull;                ///< the recipe's source
+    std::optional<AnyVolume> mCropped;     ///< its window, when the run has one
+    const AnyVolume* mSource;              ///< what the steps work on: mFull or mCropped
+    Dims mOffset{0, 0, 0};                 ///< the window's first voxel in the source
     Geometry mGeometry;
     Dims mDims;
     std::optional<Mask> mRegion;  ///< the last region, the border 3-D fill-holes does not cross
@@ -273,14 +310,16 @@ private:
 [[noreturn]] void rethrowWithPrefix(const std::string& prefix) {
     try {
         throw;
+    } catch (const CancelledError&) {
+        throw;
     } catch (const NotFoundError& e) {
-        throw NotFoundError(prefix + e.what());
+        throw NotFoundError(prefix + e.what(), e.field());
     } catch (const VerificationError& e) {
-        throw VerificationError(prefix + e.what());
+        throw VerificationError(prefix + e.what(), e.field());
     } catch (const IoError& e) {
-        throw IoError(prefix + e.what());
+        throw IoError(prefix + e.what(), e.field());
     } catch (const Error& e) {
-        throw InputError(prefix + e.what());
+        throw InputError(prefix + e.what(), e.field());
     }
 }
 
@@ -301,7 +340,10 @@ RecipeResult runRecipe(const Recipe& recipe, RecipeResolver& resolver, const Run
     Run run(recipe, resolver, options, out);
     const size_t count = options.until ? *options.until + 1 : recipe.steps.size();
     const double voxelVolume = geometryOf(resolver.source(recipe.source)).voxelVolumeMm3();
+    Progress& progress = options.progress ? *options.progress : Progress::none();
+    progress.begin("recipe", int64_t(count), "steps");
     for (size_t i = 0; i < count; ++i) {
+        progress.checkCancelled();
         const RecipeStep& s = recipe.steps[i];
         const auto t0 = Clock::now();
         try {
@@ -319,7 +361,9 @@ RecipeResult runRecipe(const Recipe& recipe, RecipeResolver& resolver, const Run
         r.note = run.note();
         out.steps.push_back(std::move(r));
         out.stepsRun = i + 1;
+        progress.advance();
     }
+    progress.end();
     out.hash = hashMask(out.mask);
     out.stats = maskStats(out.mask, options.threaded);
     return out;

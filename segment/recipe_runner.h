@@ -17,8 +17,10 @@
 
 #include "atlas/core/mask.h"
 #include "atlas/core/mask_stats.h"
+#include "atlas/core/progress.h"
 #include "atlas/core/volume.h"
 #include "segment/recipe.h"
+#include "segment/voxel_box.h"
 
 namespace cryoatlas::segment {
 
@@ -61,6 +63,13 @@ struct RunOptions {
     /// Stop after steps[until] (0-based); none: run every step.
     std::optional<size_t> until;
     bool threaded = true;
+    /// Run on this box of the source only (half-open voxel indices): every step sees the box as
+    /// its volume, with the recipe's voxel coordinates shifted into it. Exact inside the box
+    /// wherever the box holds everything a step reads (recipe_preview.h plans such boxes).
+    std::optional<VoxelBox> window;
+    /// Told of each step as it finishes ("steps", one unit a step) and asked before each step
+    /// whether the run was cancelled (CancelledError then; the partial mask is dropped).
+    Progress* progress = nullptr;
 };
 
 struct RecipeResult {

@@ -79,7 +79,7 @@ Atlas Atlas::create(const fs::path& dir) {
     }
     fs::create_directories(dir / kObjectsDir / "tmp", ec);
     if (ec) throw IoError("cannot create " + dir.string() + ": " + ec.message());
-    auto db = std::make_unique<Database>(dir / kCatalogFile, true);
+    auto db = std::make_unique<Database>(dir / kCatalogFile, Database::Mode::Create);
     {
         // Version 1, then every migration: the path an old atlas takes, taken by every new one.
         Transaction tx(*db);
@@ -102,7 +102,11 @@ Atlas Atlas::create(const fs::path& dir) {
     return atlas;
 }
 
-Atlas Atlas::open(const fs::path& dir) {
+Atlas Atlas::openReadOnly(const fs::path& dir) { return open(dir, true); }
+
+Atlas Atlas::open(const fs::path& dir) { return open(dir, false); }
+
+Atlas Atlas::open(const fs::path& dir, bool readOnly) {
     if (!fs::is_regular_file(dir / kCatalogFile) || !fs::is_directory(dir / kObjectsDir))
         throw NotFoundError(dir.string() + " is not an atlas (no atlas.db and objects/); create "
                             "one with 'cryoatlas init " + dir.string() + "'");
@@ -112,14 +116,23 @@ Atlas Atlas::open(const fs::path& dir) {
     if (fs::file_size(dir / kCatalogFile, ec) == 0 && !ec)
         throw VerificationError("atlas catalog " + (dir / kCatalogFile).string() +
                                 " is empty (0 bytes): the atlas is damaged");
-    auto db = std::make_unique<Database>(dir / kCatalogFile, false);
+    auto db = std::make_unique<Database>(
+        dir / kCatalogFile, readOnly ? Database::Mode::ReadOnly : Database::Mode::ReadWrite);
     Atlas atlas(dir, std::move(db));
     const int v = atlas.schemaVersion();
     if (v < 1 || v > schema::kCatalogVersion)
         throw VerificationError("atlas " + dir.string() + " has catalog schema version " +
                                 std::to_string(v) + "; this build knows versions 1.." +
                                 std::to_string(schema::kCatalogVersion));
-    if (v < schema::kCatalogVersion) atlas.migrate();
+    if (v < schema::kCatalogVersion) {
+        if (readOnly)
+            throw UsageError("atlas " + dir.string() + " has catalog schema version " +
+                             std::to_string(v) + " and needs migrating to version " +
+                             std::to_string(schema::kCatalogVersion) +
+                             "; open it for writing once (any command that writes, or 'cryoatlas "
+                             "verify') to migrate it");
+        atlas.migrate();
+    }
     return atlas;
 }
 
@@ -135,6 +148,8 @@ void Atlas::migrate() {
 }
 
 int Atlas::schemaVersion() const { return readSchemaVersion(*mDb); }
+
+bool Atlas::readOnly() const { return mDb->readOnly(); }
 
 int64_t Atlas::lastEventId() const {
     auto st = mDb->prepare("SELECT COALESCE(MAX(id), 0) FROM events");
@@ -165,7 +180,8 @@ SourceRecord Atlas::addSource(SourceRecord record,
                               const std::function<void(const fs::path&)>& writeBlob) {
     if (hasSource(record.name))
         throw ConflictError("source '" + record.name + "' already exists in atlas " +
-                            mDir.string() + "; choose another --name");
+                                mDir.string() + "; choose another name",
+                            "name");
     TempBlob tmp = mBlobs->newTemp(".nrrd");
     writeBlob(tmp.path());
 
@@ -174,7 +190,8 @@ SourceRecord Atlas::addSource(SourceRecord record,
     Transaction tx(*mDb);
     if (hasSource(record.name))
         throw ConflictError("source '" + record.name + "' already exists in atlas " +
-                            mDir.string() + "; choose another --name");
+                                mDir.string() + "; choose another name",
+                            "name");
     record.blob = mBlobs->adopt(tmp).hash;
     record.createdAt = utcNow();
     const int64_t event = appendEvent(

@@ -14,6 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <openvdb/openvdb.h>
+
 #include "atlas/core/mask.h"
 #include "store/blob_store.h"
 #include "store/entry_query.h"
@@ -60,6 +62,11 @@ public:
     /// Opens an existing atlas; throws NotFoundError when `dir` is not one, VerificationError when
     /// its schema version is unknown or its catalog is damaged.
     static Atlas open(const std::filesystem::path& dir);
+    /// Opens an existing atlas for reading only: the catalog is never written (no migration, no
+    /// journal change), so reads work on a full disk and never wait for a writer; every write
+    /// method throws. UsageError when the catalog needs a migration first.
+    static Atlas openReadOnly(const std::filesystem::path& dir);
+    bool readOnly() const;
 
     Atlas(Atlas&&) noexcept;
     Atlas& operator=(Atlas&&) noexcept;
@@ -111,6 +118,10 @@ public:
     /// Loads a mask version's mask on its source's grid (geometry included). Throws
     /// VerificationError when the blob is missing, damaged or does not hash to the recorded mask.
     Mask loadMask(const VersionRecord& version) const;
+    /// A mask version's stored grid as it is (sparse; what the renderer reads), and the bytes of
+    /// its blob. VerificationError when the blob is missing or damaged (not hash-checked: use
+    /// loadMask for that).
+    openvdb::MaskGrid::Ptr readMaskGrid(const VersionRecord& version, int64_t* blobBytes = nullptr) const;
 
     // Queries (store/entry_query.cpp).
 
@@ -129,6 +140,7 @@ public:
     GcReport gc();
 
 private:
+    static Atlas open(const std::filesystem::path& dir, bool readOnly);
     Atlas(std::filesystem::path dir, std::unique_ptr<Database> db);
     int64_t appendEvent(const std::string& kind, const std::string& subject,
                         const nlohmann::json& payload);

@@ -95,10 +95,11 @@ VersionRecord Atlas::appendVersion(const CommitRequest& rq, VersionKind kind, co
     if (rq.expectVersion && *rq.expectVersion != newest)
         throw ConflictError(
             what + " is at version " + std::to_string(newest) + ", not the expected " +
-            std::to_string(*rq.expectVersion) +
-            (newest > *rq.expectVersion ? ": someone committed since; review 'cryoatlas log' and "
-                                          "retry with --expect-version " + std::to_string(newest)
-                                        : ""));
+                std::to_string(*rq.expectVersion) +
+                (newest > *rq.expectVersion ? ": someone committed since; review its log and "
+                                              "retry expecting version " + std::to_string(newest)
+                                            : ""),
+            "expectVersion");
     if (kind == VersionKind::Tombstone && (!prev || prev->kind == VersionKind::Tombstone))
         throw NotFoundError(what + (prev ? " is already deleted" : " does not exist") +
                             " in atlas " + mDir.string());
@@ -239,23 +240,32 @@ std::vector<VersionRecord> Atlas::allVersions() const {
     return out;
 }
 
+openvdb::MaskGrid::Ptr Atlas::readMaskGrid(const VersionRecord& v, int64_t* blobBytes) const {
+    if (v.kind != VersionKind::Mask)
+        throw UsageError(v.ref() + " is a " + std::string(versionKindName(v.kind)) +
+                         " and has no mask");
+    const auto path = mBlobs->existingPath(v.blob, v.ref() + " (its mask)");
+    try {
+        auto grid = cryoatlas::readMaskGrid(path);
+        if (blobBytes) *blobBytes = int64_t(std::filesystem::file_size(path));
+        return grid;
+    } catch (const VerificationError&) {
+        throw;
+    } catch (const IoError& e) {
+        throw VerificationError(v.ref() + ": its mask blob cannot be read: " + e.what());
+    } catch (const Error& e) {
+        throw VerificationError(v.ref() + ": its mask blob is damaged: " + e.what());
+    } catch (const std::filesystem::filesystem_error& e) {
+        throw VerificationError(v.ref() + ": its mask blob cannot be read: " + e.what());
+    }
+}
+
 Mask Atlas::loadMask(const VersionRecord& v) const {
     if (v.kind != VersionKind::Mask)
         throw UsageError(v.ref() + " is a " + std::string(versionKindName(v.kind)) +
                          " and has no mask");
     const SourceRecord src = source(v.source);
-    const auto path = mBlobs->pathOf(v.blob);
-    if (!std::filesystem::exists(path))
-        throw VerificationError(v.ref() + ": its mask blob " + v.blob + " is missing from " +
-                                mBlobs->dir().string());
-    Mask mask;
-    try {
-        mask = maskFromGrid(*readMaskGrid(path), src.dims, src.geometry);
-    } catch (const VerificationError&) {
-        throw;
-    } catch (const Error& e) {
-        throw VerificationError(v.ref() + ": its mask blob is damaged: " + e.what());
-    }
+    Mask mask = maskFromGrid(*readMaskGrid(v), src.dims, src.geometry);
     const std::string h = hashMask(mask);
     if (h != v.maskHash)
         throw VerificationError(v.ref() + ": its mask blob decodes to hash " + h.substr(0, 12) +

@@ -67,6 +67,14 @@ fs::path BlobStore::pathOf(const std::string& hash) const {
 
 bool BlobStore::contains(const std::string& hash) const { return fs::exists(pathOf(hash)); }
 
+fs::path BlobStore::existingPath(const std::string& hash, const std::string& who) const {
+    fs::path p = pathOf(hash);
+    std::error_code ec;
+    if (!fs::exists(p, ec))
+        throw VerificationError(who + ": its blob " + hash + " is missing from " + mDir.string());
+    return p;
+}
+
 BlobStore::Adopted BlobStore::adopt(TempBlob& temp) const {
     const fs::path& tempFile = temp.path();
     Adopted a;

@@ -46,6 +46,9 @@ public:
     Adopted adopt(TempBlob& temp) const;
     /// Where the blob with this hash lives (whether or not it exists).
     std::filesystem::path pathOf(const std::string& hash) const;
+    /// Where the blob lives, which must exist: VerificationError "<who>: its blob H is missing
+    /// from DIR" otherwise (the one check every reader of a blob makes).
+    std::filesystem::path existingPath(const std::string& hash, const std::string& who) const;
     bool contains(const std::string& hash) const;
     /// The hashes of all stored blobs (any order), and the names of files under objects/ that
     /// are neither blobs nor temp files (reported by verify).

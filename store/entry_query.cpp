@@ -58,14 +58,16 @@ std::string normaliseTime(std::string t) {
 WorldBox parseWorldBox(const std::string& text) {
     std::vector<double> v;
     try {
-        v = text::parseDoubles(text, 6, "--overlaps");
+        v = text::parseDoubles(text, 6, "overlaps");
     } catch (const Error& e) {
-        throw UsageError(std::string(e.what()) + " (expected minX,minY,minZ,maxX,maxY,maxZ in mm)");
+        throw UsageError(std::string(e.what()) + " (expected minX,minY,minZ,maxX,maxY,maxZ in mm)",
+                         "overlaps");
     }
     WorldBox b{{v[0], v[1], v[2]}, {v[3], v[4], v[5]}};
     for (int a = 0; a < 3; ++a)
         if (b.min[a] > b.max[a])
-            throw UsageError("--overlaps '" + text + "': each minimum must not exceed its maximum");
+            throw UsageError("overlaps '" + text + "': each minimum must not exceed its maximum",
+                             "overlaps");
     return b;
 }
 
@@ -75,19 +77,21 @@ int64_t Atlas::resolveAsOf(const std::string& text) const {
         const int64_t last = lastEventId();
         int64_t id = 0;
         try {
-            id = text::parseInt(t, "--as-of", 1);
+            id = text::parseInt(t, "asOf", 1);
         } catch (const Error&) {
             id = last + 1;
         }
         if (id > last)
-            throw UsageError("--as-of " + t + ": the atlas's events are numbered 1.." +
-                             std::to_string(last));
+            throw UsageError("asOf " + t + ": the atlas's events are numbered 1.." +
+                                 std::to_string(last),
+                             "asOf");
         return id;
     }
     const std::string when = normaliseTime(t);
     if (when.empty())
-        throw UsageError("--as-of '" + text + "' is neither an event number nor a UTC time "
-                         "(YYYY-MM-DD, YYYY-MM-DDTHH:MM, YYYY-MM-DDTHH:MM:SS[.fff], optional Z)");
+        throw UsageError("asOf '" + text + "' is neither an event number nor a UTC time "
+                         "(YYYY-MM-DD, YYYY-MM-DDTHH:MM, YYYY-MM-DDTHH:MM:SS[.fff], optional Z)",
+                         "asOf");
     auto st = mDb->prepare("SELECT COALESCE(MAX(id), 0) FROM events WHERE time <= ?1");
     st.bind(1, when);
     st.step();
@@ -146,8 +150,9 @@ std::vector<VersionRecord> Atlas::query(const EntryQuery& q) const {
             if (!parent.empty()) children[parent].push_back(name);
         }
         if (!rootExists)
-            throw NotFoundError("--under '" + q.under + "': no such entry or group in atlas " +
-                                mDir.string() + (q.asOfEvent ? " at that time" : ""));
+            throw NotFoundError("under '" + q.under + "': no such entry or group in atlas " +
+                                    mDir.string() + (q.asOfEvent ? " at that time" : ""),
+                                "under");
         std::unordered_set<std::string> inside{q.under};
         std::vector<std::string> todo{q.under};
         while (!todo.empty()) {

@@ -12,12 +12,6 @@ namespace {
 
 using Key = std::pair<std::string, int64_t>;
 
-int64_t countAndNot(const Mask& a, const Mask& b) {
-    int64_t n = 0;
-    for (int64_t i = 0; i < a.wordCount(); ++i) n += std::popcount(a.words()[i] & ~b.words()[i]);
-    return n;
-}
-
 }  // namespace
 
 std::vector<ReplayOutcome> replay(const Atlas& atlas, const std::vector<VersionRef>& targets,
@@ -110,10 +104,13 @@ std::vector<ReplayOutcome> replay(const Atlas& atlas, const std::vector<VersionR
                 const Mask stored = atlas.loadMask(v);
                 if (stored.dims() != mask.dims())
                     throw VerificationError("the recomputed mask is on another grid");
-                o.added = countAndNot(mask, stored);
-                o.removed = countAndNot(stored, mask);
+                const MaskDelta delta = compareMasks(stored, mask);
+                o.added = delta.added;
+                o.removed = delta.removed;
             }
             if (dependents[k] > 0) recomputed.emplace(k, std::move(mask));
+        } catch (const CancelledError&) {
+            throw;  // the requester stopped the replay: no outcome for this version
         } catch (const std::exception& e) {
             o.matched = false;
             o.error = e.what();

@@ -6,9 +6,10 @@
 
 namespace cryoatlas::store {
 
-Database::Database(const std::filesystem::path& file, bool create) : mFile(file) {
-    const int flags = SQLITE_OPEN_READWRITE | (create ? SQLITE_OPEN_CREATE : 0) |
-                      SQLITE_OPEN_NOMUTEX;
+Database::Database(const std::filesystem::path& file, Mode mode)
+    : mFile(file), mReadOnly(mode == Mode::ReadOnly) {
+    const int flags = (mReadOnly ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE) |
+                      (mode == Mode::Create ? SQLITE_OPEN_CREATE : 0) | SQLITE_OPEN_NOMUTEX;
     if (sqlite3_open_v2(file.c_str(), &mDb, flags, nullptr) != SQLITE_OK) {
         const std::string msg = mDb ? sqlite3_errmsg(mDb) : "out of memory";
         sqlite3_close(mDb);
@@ -17,7 +18,8 @@ Database::Database(const std::filesystem::path& file, bool create) : mFile(file)
     }
     sqlite3_busy_timeout(mDb, 10000);
     try {
-        exec("PRAGMA journal_mode = WAL; PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON;");
+        exec(mReadOnly ? "PRAGMA foreign_keys = ON;"
+                       : "PRAGMA journal_mode = WAL; PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON;");
     } catch (...) {
         sqlite3_close(mDb);
         mDb = nullptr;
@@ -103,7 +105,12 @@ bool Statement::columnIsNull(int col) const {
     return sqlite3_column_type(mStmt, col) == SQLITE_NULL;
 }
 
-Transaction::Transaction(Database& db) : mDb(db) { mDb.exec("BEGIN IMMEDIATE"); }
+Transaction::Transaction(Database& db) : mDb(db) {
+    if (mDb.readOnly())
+        throw UsageError("atlas catalog " + mDb.file().string() +
+                         " is open for reading only; nothing is written");
+    mDb.exec("BEGIN IMMEDIATE");
+}
 
 Transaction::~Transaction() {
     if (!mDone) {

@@ -19,8 +19,12 @@ class Statement;
 
 class Database {
 public:
-    /// Opens (create = true: creates) the file; sets WAL, foreign keys and a 10 s busy timeout.
-    Database(const std::filesystem::path& file, bool create);
+    enum class Mode { ReadWrite, Create, ReadOnly };
+    /// Opens the file (Create: creates it; ReadOnly: never writes, not even to switch the journal
+    /// mode, so readers work on a full disk and beside a running writer); sets WAL (not
+    /// ReadOnly), foreign keys and a 10 s busy timeout.
+    Database(const std::filesystem::path& file, Mode mode);
+    bool readOnly() const { return mReadOnly; }
     ~Database();
     Database(const Database&) = delete;
     Database& operator=(const Database&) = delete;
@@ -36,6 +40,7 @@ private:
     friend class Statement;
     std::filesystem::path mFile;
     sqlite3* mDb = nullptr;
+    bool mReadOnly = false;
 };
 
 class Statement {
