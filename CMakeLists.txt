@@ -28,6 +28,8 @@ add_subdirectory(segment)
 add_subdirectory(store)
 add_subdirectory(render)
 add_subdirectory(interop)
+add_subdirectory(atlas/app)
+add_subdirectory(atlas/server)
 add_subdirectory(atlas/cli)
 
 if(CRYOATLAS_BUILD_TESTS)

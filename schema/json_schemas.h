@@ -18,5 +18,7 @@ std::string_view entrySchema();
 /// schema/scene.schema.json: what to render and how (render/scene.h), format
 /// "cryoatlas-scene-1".
 std::string_view sceneSchema();
+/// schema/api.schema.json: the HTTP API's request bodies, one definition each (schema/api.md).
+std::string_view apiSchema();
 
 }  // namespace cryoatlas::schema

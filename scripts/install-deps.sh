@@ -12,6 +12,7 @@ packages=(
     libgtest-dev libgmock-dev
     libtinygltf-dev
     libinsighttoolkit5-dev
+    libcpp-httplib-dev
     jq
 )
 

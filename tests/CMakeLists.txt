@@ -15,7 +15,7 @@ function(cryoatlas_test_suite module)
         CRYOATLAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
         CRYOATLAS_BINARY="$<TARGET_FILE:cryoatlas>")
     target_link_libraries(${_target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
-    if(module STREQUAL "cli" OR module STREQUAL "realdata")
+    if(module STREQUAL "cli" OR module STREQUAL "realdata" OR module STREQUAL "server")
         add_dependencies(${_target} cryoatlas)
     endif()
     gtest_discover_tests(${_target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
@@ -28,6 +28,9 @@ cryoatlas_test_suite(store cryoatlas::store cryoatlas::schema SQLite::SQLite3)
 cryoatlas_test_suite(integration cryoatlas::ingest cryoatlas::segment)
 cryoatlas_test_suite(render cryoatlas::render cryoatlas::ingest cryoatlas::segment)
 cryoatlas_test_suite(interop cryoatlas::interop cryoatlas::ingest cryoatlas::core TinyGLTF::TinyGLTF)
+cryoatlas_test_suite(app cryoatlas::app)
+# The HTTP API against a server on 127.0.0.1, driven by cpp-httplib's client.
+cryoatlas_test_suite(server cryoatlas::server cryoatlas::app PkgConfig::HTTPLIB)
 cryoatlas_test_suite(cli cryoatlas::core cryoatlas::ingest nlohmann_json::nlohmann_json SQLite::SQLite3)
 # Walkthroughs on ../shared/data (frog, Visible Human CT head and colour slice): each test skips
 # with "skipped: no real data" when the data is absent.

@@ -5,7 +5,7 @@
 // Runs the recipe against the atlas's sources (and the entries it uses, at their pinned
 // versions), then records the mask as a new immutable version of NAME. The recipe is stored with
 // the ellipsoids its outlines gave, so a replay checks the fit as well as the mask.
-#include "atlas/cli/commit_run.h"
+#include "atlas/app/commit.h"
 #include "atlas/cli/context.h"
 #include "atlas/cli/entry_options.h"
 #include "atlas/cli/entry_text.h"
@@ -20,20 +20,13 @@ struct CommitOptions : EntryOptions {
 };
 
 void run(const CommitOptions& o, Context& ctx) {
-    ctx.applyThreads();
     const segment::Recipe recipe = segment::readRecipe(o.recipe);
     store::Atlas atlas = store::Atlas::open(o.atlas);
-    const CommitOutcome c = commitRecipe(atlas, recipe, o.request());
-    const store::VersionRecord& v = c.version;
-    const double seconds = c.seconds;
-
+    const app::CommitOutcome c = app::commitRecipe(atlas, recipe, o.request(), ctx.execution());
     char tail[96];
-    std::snprintf(tail, sizeof tail, "\n  hash %s, %.0f ms", v.maskHash.substr(0, 16).c_str(),
-                  seconds * 1e3);
-    nlohmann::json doc = store::versionToJson(v);
-    doc.erase("recipe");
-    doc["seconds"] = seconds;
-    ctx.result(doc, "committed " + versionLine(v) + tail);
+    std::snprintf(tail, sizeof tail, "\n  hash %s, %.0f ms", c.version.maskHash.substr(0, 16).c_str(),
+                  c.seconds * 1e3);
+    ctx.result(app::toJson(c), "committed " + versionLine(c.version) + tail);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <mutex>
 
 namespace cryoatlas::cli {
@@ -71,8 +72,11 @@ Progress& Context::progress() {
     return *mProgress;
 }
 
-void Context::applyThreads() {
-    if (!mLimit) mLimit = std::make_unique<ThreadLimit>(threads);
+app::Execution& Context::execution() {
+    if (!mExecution)
+        mExecution = std::make_unique<app::Execution>(
+            threads, &progress(), [this](const std::string& m) { info(m); });
+    return *mExecution;
 }
 
 void Context::info(const std::string& message) const {
@@ -94,6 +98,17 @@ void addCommonOptions(CLI::App& command, Context& ctx, bool computes, bool json)
             ->check(CLI::NonNegativeNumber);
     command.add_flag("--quiet,-q", ctx.quiet, "no progress bar or messages on stderr");
     if (json) command.add_flag("--json", ctx.json, "print one JSON document on stdout");
+}
+
+std::string flagOfField(const std::string& field) {
+    static const std::map<std::string, std::string> flags = {
+        {"name", "--name"},       {"expectVersion", "--expect-version"},
+        {"overlaps", "--overlaps"}, {"asOf", "--as-of"},
+        {"under", "--under"},     {"skip", "--skip"},
+        {"threads", "--threads"}, {"modality", "--modality"}, {"names", "--name"}, {"format", "--format"}, {"spacing", "--spacing"}, {"inputs", "PATH"}, {"smoothing", "--smoothing"},
+    };
+    const auto it = flags.find(field);
+    return it == flags.end() ? std::string() : it->second;
 }
 
 CLI::Option* listOption(CLI::Option* option) {

@@ -8,7 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "atlas/core/parallel.h"
+#include "atlas/app/execution.h"
 #include "atlas/core/progress.h"
 
 namespace cryoatlas::cli {
@@ -21,8 +21,9 @@ struct Context {
     /// The progress reporter for this run: a terminal bar when stderr is a terminal and not
     /// --quiet, else silent.
     Progress& progress();
-    /// Applies --threads for the rest of the process (call once the options are parsed).
-    void applyThreads();
+    /// The command's execution context: --threads, the progress bar, info() as its log (made on
+    /// first use, once the options are parsed).
+    app::Execution& execution();
     /// Human message to stderr (dropped under --quiet).
     void info(const std::string& message) const;
     /// Prints a result: the JSON document under --json, else the text.
@@ -30,8 +31,12 @@ struct Context {
 
 private:
     std::unique_ptr<Progress> mProgress;
-    std::unique_ptr<ThreadLimit> mLimit;
+    std::unique_ptr<app::Execution> mExecution;
 };
+
+/// The flag that sets a library request field ("expectVersion" -> "--expect-version"), or empty
+/// when the field has none.
+std::string flagOfField(const std::string& field);
 
 /// Adds --threads (when `computes`), --quiet and --json to a sub-command.
 void addCommonOptions(CLI::App& command, Context& ctx, bool computes, bool json = true);
@@ -64,5 +69,6 @@ void addGcCommand(CLI::App& app, Context& ctx);
 void addRenderCommand(CLI::App& app, Context& ctx);
 void addExportCommand(CLI::App& app, Context& ctx);
 void addImportCommand(CLI::App& app, Context& ctx);
+void addServeCommand(CLI::App& app, Context& ctx);
 
 }  // namespace cryoatlas::cli

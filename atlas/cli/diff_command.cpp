@@ -1,10 +1,7 @@
 // cryoatlas diff ATLAS A B: what changed between two versions (of one entry, or of two): the
 // recipe as a list of JSON-pointer changes, the metadata, and the voxels added and removed.
-#include <bit>
-
+#include "atlas/app/version_diff.h"
 #include "atlas/cli/context.h"
-#include "atlas/core/error.h"
-#include "segment/recipe.h"
 #include "store/atlas.h"
 
 namespace cryoatlas::cli {
@@ -50,21 +47,12 @@ void addDiffCommand(CLI::App& app, Context& ctx) {
     addCommonOptions(*cmd, ctx, false);
     cmd->callback([o, &ctx] {
         const store::Atlas atlas = store::Atlas::open(o->atlas);
-        const store::VersionRecord a = atlas.version(store::parseVersionRef(o->a));
-        const store::VersionRecord b = atlas.version(store::parseVersionRef(o->b));
-        std::string text = "diff " + a.ref() + " -> " + b.ref() + "\n";
-        nlohmann::json doc = {{"from", a.ref()}, {"to", b.ref()}};
-
-        // Both recipes in the current format, so a format-1 version and its format-2 successor
-        // differ only where their steps do.
-        auto canonical = [](const store::VersionRecord& v) {
-            return v.recipe.is_null()
-                       ? nlohmann::json()
-                       : segment::toJson(segment::recipeFromJson(v.recipe, "recipe of " + v.ref()));
-        };
-        const nlohmann::json ra = canonical(a), rb = canonical(b);
-        const nlohmann::json patch = nlohmann::json::diff(ra, rb);
-        doc["recipe"] = patch;
+        const app::VersionDiff d =
+            app::diffVersions(atlas, store::parseVersionRef(o->a), store::parseVersionRef(o->b));
+        const nlohmann::json& ra = d.fromRecipe;
+        const nlohmann::json& rb = d.toRecipe;
+        const nlohmann::json& patch = d.recipePatch;
+        std::string text = "diff " + d.from.ref() + " -> " + d.to.ref() + "\n";
         text += patch.empty() ? "  recipe: unchanged\n" : "  recipe:\n";
         // A refit changes every number of an ellipsoid; one line per refitted ellipsoid says it.
         std::string lastRefit;
@@ -92,39 +80,15 @@ void addDiffCommand(CLI::App& app, Context& ctx) {
                 line += ": " + brief(op.at("value"));
             text += line + "\n";
         }
-        auto meta = [&](const char* field, const std::string& x, const std::string& y) {
-            if (x == y) return;
-            doc["metadata"][field] = {x, y};
-            text += std::string("  ") + field + ": " + (x.empty() ? "(none)" : x) + " -> " +
-                    (y.empty() ? "(none)" : y) + "\n";
-        };
-        auto join = [](const std::vector<std::string>& t) {
-            std::string s;
-            for (const auto& x : t) s += (s.empty() ? "" : ",") + x;
-            return s;
-        };
-        meta("kind", versionKindName(a.kind), versionKindName(b.kind));
-        meta("ontology", a.metadata.ontology, b.metadata.ontology);
-        meta("partOf", a.metadata.partOf, b.metadata.partOf);
-        meta("tags", join(a.metadata.tags), join(b.metadata.tags));
-
-        if (a.kind == store::VersionKind::Mask && b.kind == store::VersionKind::Mask) {
-            const Mask ma = atlas.loadMask(a), mb = atlas.loadMask(b);
-            if (ma.dims() != mb.dims())
-                throw UsageError(a.ref() + " and " + b.ref() +
-                                 " lie on different grids; their voxels cannot be compared");
-            int64_t added = 0, removed = 0, kept = 0;
-            for (int64_t i = 0; i < ma.wordCount(); ++i) {
-                added += std::popcount(mb.words()[i] & ~ma.words()[i]);
-                removed += std::popcount(ma.words()[i] & ~mb.words()[i]);
-                kept += std::popcount(ma.words()[i] & mb.words()[i]);
-            }
-            doc["voxels"] = {{"added", added}, {"removed", removed}, {"unchanged", kept}};
-            text += "  voxels: +" + std::to_string(added) + " -" + std::to_string(removed) + " (" +
-                    std::to_string(kept) + " unchanged)" +
-                    (a.maskHash == b.maskHash ? ", identical masks" : "") + "\n";
-        }
-        ctx.result(doc, text.substr(0, text.size() - 1));
+        for (const auto& m : d.metadata)
+            text += "  " + m.field + ": " + (m.from.empty() ? "(none)" : m.from) + " -> " +
+                    (m.to.empty() ? "(none)" : m.to) + "\n";
+        if (d.voxels)
+            text += "  voxels: +" + std::to_string(d.voxels->added) + " -" +
+                    std::to_string(d.voxels->removed) + " (" + std::to_string(d.voxels->unchanged) +
+                    " unchanged)" + (d.from.maskHash == d.to.maskHash ? ", identical masks" : "") +
+                    "\n";
+        ctx.result(app::toJson(d), text.substr(0, text.size() - 1));
     });
 }
 

@@ -2,21 +2,12 @@
 // Reads a slice stack, a volume file or Visible Human .raw slices, optionally down-samples it,
 // and stores it as a new source. Everything is read and checked before the atlas is touched, so
 // a failed ingest leaves the atlas as it was.
-#include <filesystem>
-
+#include "atlas/app/ingest.h"
 #include "atlas/cli/context.h"
-#include "atlas/cli/source_io.h"
 #include "atlas/core/error.h"
-#include "atlas/core/log.h"
 #include "atlas/core/text.h"
-#include "ingest/downsample.h"
-#include "ingest/slice_stack.h"
-#include "ingest/vh_raw.h"
-#include "ingest/volume_file.h"
 
 namespace cryoatlas::cli {
-
-namespace fs = std::filesystem;
 
 namespace {
 
@@ -42,91 +33,29 @@ ingest::BlockSize parseBlock(const std::string& s) {
     throw UsageError("--downsample '" + s + "' (valid: N for N x N in-plane, or NX,NY,NZ)");
 }
 
-bool isVhRaw(const std::vector<std::string>& inputs) {
-    for (const auto& in : inputs)
-        if (text::lower(fs::path(in).extension().string()) != ".raw") return false;
-    return !inputs.empty();
-}
-
 void run(const IngestOptions& o, Context& ctx) {
-    ctx.applyThreads();
-    glm::dvec3 spacing{0.0}, origin{0.0};
+    app::IngestRequest rq;
+    rq.name = o.name;
+    rq.modality = o.modality;
+    rq.inputs = o.inputs;
+    rq.skip = o.skip;
     try {
-        if (!o.spacing.empty()) spacing = text::parseVec3(o.spacing, "--spacing");
-        if (!o.origin.empty()) origin = text::parseVec3(o.origin, "--origin");
+        if (!o.spacing.empty()) rq.spacing = text::parseVec3(o.spacing, "--spacing");
+        if (!o.origin.empty()) rq.origin = text::parseVec3(o.origin, "--origin");
     } catch (const InputError& e) {
         throw UsageError(e.what());
     }
-    if (!o.spacing.empty() && !(spacing.x > 0 && spacing.y > 0 && spacing.z > 0))
-        throw UsageError("--spacing must be three positive numbers in mm, e.g. 0.33,0.33,1");
-    const ingest::BlockSize block =
-        o.downsample.empty() ? ingest::BlockSize{1, 1, 1} : parseBlock(o.downsample);
-
-    // Open the atlas and check the name first, so that these fail before minutes of reading.
+    if (!o.downsample.empty()) rq.downsample = parseBlock(o.downsample);
+    const auto size = text::split(o.rawSize, "x,");
+    try {
+        if (size.size() != 2) throw InputError("--raw-size");
+        rq.rawWidth = text::parseInt(size[0], "--raw-size", 1, 1 << 16);
+        rq.rawHeight = text::parseInt(size[1], "--raw-size", 1, 1 << 16);
+    } catch (const InputError&) {
+        throw UsageError("--raw-size '" + o.rawSize + "' (valid: WIDTHxHEIGHT, e.g. 2048x1216)");
+    }
     store::Atlas atlas = store::Atlas::open(o.atlas);
-    if (atlas.hasSource(o.name))
-        throw ConflictError("source '" + o.name + "' already exists in atlas " + o.atlas +
-                            "; choose another --name");
-
-    AnyVolume volume;
-    nlohmann::json provenance;
-    bool fileGeometry = false;
-    if (o.inputs.size() == 1 && ingest::isVolumeFile(o.inputs[0])) {
-        if (!o.skip.empty()) throw UsageError("--skip applies to slice stacks, not volume files");
-        volume = ingest::readVolumeFile(o.inputs[0]);
-        fileGeometry = true;
-        provenance = {{"kind", "volume-file"}, {"files", {fs::absolute(o.inputs[0]).string()}}};
-    } else if (isVhRaw(o.inputs)) {
-        const auto size = text::split(o.rawSize, "x,");
-        ingest::VhRawLayout layout;
-        try {
-            if (size.size() != 2) throw InputError("--raw-size");
-            layout.width = text::parseInt(size[0], "--raw-size", 1, 1 << 16);
-            layout.height = text::parseInt(size[1], "--raw-size", 1, 1 << 16);
-        } catch (const InputError&) {
-            throw UsageError("--raw-size '" + o.rawSize + "' (valid: WIDTHxHEIGHT, e.g. 2048x1216)");
-        }
-        const auto files = ingest::listSliceFiles(o.inputs, o.skip);
-        auto r = ingest::readVhRawSlices(files, layout, ctx.progress());
-        if (!r.missingSlices.empty()) {
-            std::string list;
-            for (int64_t z : r.missingSlices) list += (list.empty() ? "" : ", ") + std::to_string(z);
-            log::warning(std::to_string(r.missingSlices.size()) +
-                         " all-zero (missing) slice(s) kept as zeros at z = " + list);
-        }
-        volume = std::move(r.volume);
-        nlohmann::json names = nlohmann::json::array();
-        for (const auto& f : files) names.push_back(f.filename().string());
-        provenance = {{"kind", "vh-raw"},
-                      {"directory", fs::absolute(files[0]).parent_path().string()},
-                      {"files", names},
-                      {"missingSlices", r.missingSlices}};
-    } else {
-        const auto files = ingest::listSliceFiles(o.inputs, o.skip);
-        volume = ingest::readSliceStack(files, ctx.progress());
-        nlohmann::json names = nlohmann::json::array();
-        for (const auto& f : files) names.push_back(f.filename().string());
-        provenance = {{"kind", "slice-stack"},
-                      {"directory", fs::absolute(files[0]).parent_path().string()},
-                      {"files", names},
-                      {"skipped", o.skip}};
-    }
-
-    Geometry& g = geometryOf(volume);
-    if (!o.spacing.empty()) {
-        if (fileGeometry)
-            log::info("--spacing overrides the spacing recorded in " + o.inputs[0]);
-        g.spacing = spacing;
-    }
-    if (!o.origin.empty()) g.origin = origin;
-    if (block != ingest::BlockSize{1, 1, 1}) {
-        volume = ingest::downsample(volume, block);
-        provenance["downsample"] = {block[0], block[1], block[2]};
-    }
-
-    const store::SourceRecord s = storeSource(atlas, o.name, o.modality, volume, provenance);
-    if (o.spacing.empty() && !fileGeometry)
-        log::warning("no --spacing given for a slice stack; assumed 1,1,1 mm");
+    const store::SourceRecord s = app::ingestSource(atlas, rq, ctx.execution());
     const Geometry& sg = s.geometry;
     char line[512];
     std::snprintf(line, sizeof line,

@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
     cli::addRenderCommand(app, ctx);
     cli::addExportCommand(app, ctx);
     cli::addImportCommand(app, ctx);
+    cli::addServeCommand(app, ctx);
     cli::addDemoCommand(app, ctx);
 
     log::setSink([&ctx](log::Level level, const std::string& m) {
@@ -52,6 +53,16 @@ int main(int argc, char** argv) {
         std::cerr << "cryoatlas: error: " << message << '\n';
         return status;
     };
+    // Library errors name the request field they are about; the CLI names its flag.
+    auto failOn = [&](int status, const Error& e) {
+        const std::string flag = cli::flagOfField(e.field());
+        std::string m = e.what();
+        if (!flag.empty() && !e.suggestion().empty())
+            m += " (" + flag + " " + e.suggestion() + ")";
+        else if (!flag.empty())
+            m += " (" + flag + ")";
+        return fail(status, m);
+    };
     try {
         app.parse(argc, argv);
         return 0;
@@ -64,11 +75,13 @@ int main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         return fail(2, std::string(e.what()) + " (see --help)");
     } catch (const UsageError& e) {
-        return fail(2, e.what());
+        return failOn(2, e);
     } catch (const VerificationError& e) {
-        return fail(3, e.what());
+        return failOn(3, e);
     } catch (const ConflictError& e) {
-        return fail(4, e.what());
+        return failOn(4, e);
+    } catch (const Error& e) {
+        return failOn(1, e);
     } catch (const std::bad_alloc&) {
         return fail(1, "out of memory");
     } catch (const std::exception& e) {

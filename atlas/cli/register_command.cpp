@@ -2,22 +2,29 @@
 // Fits the moving source's scanner frame to the fixed source's world from landmark pairs, prints
 // each landmark's residual and the RMS in mm, and records the transform.
 // cryoatlas register ATLAS --source MOVING --to FIXED --segments FILE --name NEW
-// The per-zoom-segment registration (ingest/zoom_segments.h) of a label stack whose camera zoom
-// changed between runs of slices (the LBL frog's masks against its photos): one 2-D similarity
-// per segment, printed with its residuals, and the moving stack resampled by them (nearest
-// neighbour) onto the fixed source's grid as a new source NEW, whose provenance records the fits.
-// No single transform of the catalog can express it, so the result is a source of its own.
+// The per-zoom-segment registration of a label stack whose camera zoom changed between runs of
+// slices: one 2-D similarity per segment, printed with its residuals, and the stack resampled
+// onto the fixed grid as a new source NEW (atlas/app/registration.h).
 #include <cstdio>
 
+#include "atlas/app/registration.h"
 #include "atlas/cli/context.h"
-#include "atlas/cli/register_run.h"
-#include "atlas/cli/source_io.h"
 #include "atlas/core/error.h"
-#include "ingest/registration.h"
-#include "ingest/zoom_segments.h"
-#include "store/atlas.h"
 
 namespace cryoatlas::cli {
+
+std::string registrationText(const app::LandmarkRegistration& r) {
+    std::string text = "registered " + r.moving + " to " + r.fixed + " (" + r.model + ", " +
+                       std::to_string(r.landmarks.pairs.size()) + " landmarks)\n";
+    char line[256];
+    for (size_t i = 0; i < r.landmarks.pairs.size(); ++i) {
+        std::snprintf(line, sizeof line, "  %-20s residual %.4f mm\n",
+                      r.landmarks.pairs[i].name.c_str(), r.fit.residualsMm[i]);
+        text += line;
+    }
+    std::snprintf(line, sizeof line, "  RMS %.4f mm", r.fit.rmsMm);
+    return text + line;
+}
 
 namespace {
 
@@ -25,93 +32,12 @@ struct RegisterOptions {
     std::string atlas, source, to, landmarks, segments, name, model = "affine";
 };
 
-glm::dvec3 apply(const glm::dmat4& m, const glm::dvec3& p) {
-    return glm::dvec3(m * glm::dvec4(p, 1.0));
-}
-
-}  // namespace
-
-RegisterOutcome registerWithLandmarks(store::Atlas& atlas, const std::string& movingName,
-                                      const std::string& fixedName,
-                                      const std::string& landmarkFile,
-                                      ingest::TransformModel model) {
-    const store::SourceRecord moving = atlas.source(movingName), fixed = atlas.source(fixedName);
-    const ingest::LandmarkSet set = ingest::readLandmarkFile(landmarkFile);
-    const std::string modelName(ingest::transformModelName(model));
-
-    // Landmarks in voxels are taken to millimetres through each source's own frame: the moving
-    // one's scanner frame (its registration is what we fit) and the fixed one's world.
-    std::vector<ingest::LandmarkPair> mm = set.pairs;
-    if (set.units == ingest::LandmarkUnits::Voxel) {
-        const glm::dmat4 movingMm = moving.geometry.scannerFromVoxel();
-        const glm::dmat4 fixedMm = fixed.geometry.worldFromVoxel();
-        for (auto& p : mm) {
-            p.moving = apply(movingMm, p.moving);
-            p.fixed = apply(fixedMm, p.fixed);
-        }
-    } else {
-        // Fixed points in mm are in the fixed source's scanner frame; take them to its world.
-        for (auto& p : mm) p.fixed = apply(fixed.geometry.registration, p.fixed);
-    }
-    const ingest::RegistrationResult r = ingest::fitLandmarks(mm, model);
-
-    nlohmann::json pairs = nlohmann::json::array();
-    std::string text = "registered " + moving.name + " to " + fixed.name + " (" + modelName + ", " +
-                       std::to_string(mm.size()) + " landmarks)\n";
-    for (size_t i = 0; i < mm.size(); ++i) {
-        pairs.push_back({{"name", set.pairs[i].name},
-                         {"moving", {set.pairs[i].moving.x, set.pairs[i].moving.y, set.pairs[i].moving.z}},
-                         {"fixed", {set.pairs[i].fixed.x, set.pairs[i].fixed.y, set.pairs[i].fixed.z}},
-                         {"residualMm", r.residualsMm[i]}});
-        char line[256];
-        std::snprintf(line, sizeof line, "  %-20s residual %.4f mm\n", set.pairs[i].name.c_str(),
-                      r.residualsMm[i]);
-        text += line;
-    }
-    char rms[96];
-    std::snprintf(rms, sizeof rms, "  RMS %.4f mm", r.rmsMm);
-    text += rms;
-    const nlohmann::json landmarks = {{"units", set.units == ingest::LandmarkUnits::Voxel ? "voxel" : "mm"},
-                                      {"file", landmarkFile},
-                                      {"pairs", pairs}};
-    const store::SourceRecord updated = atlas.addRegistration(
-        moving.name, fixed.name, modelName, r.fixedFromMoving, r.rmsMm, landmarks);
-    RegisterOutcome out;
-    out.summary = {{"source", moving.name},
-                   {"to", fixed.name},
-                   {"model", modelName},
-                   {"rmsMm", r.rmsMm},
-                   {"fixedFromMoving", store::matrixToJson(r.fixedFromMoving)},
-                   {"worldFromVoxel", store::matrixToJson(updated.geometry.worldFromVoxel())},
-                   {"landmarks", pairs}};
-    out.text = text;
-    out.rmsMm = r.rmsMm;
-    return out;
-}
-
-namespace {
-
-void runSegments(const RegisterOptions& o, Context& ctx) {
-    store::Atlas atlas = store::Atlas::open(o.atlas);
-    const store::SourceRecord moving = atlas.source(o.source), fixed = atlas.source(o.to);
-    if (moving.voxelType != VoxelType::UInt8)
-        throw UsageError("--segments resamples a uint8 label stack, but source '" + moving.name +
-                         "' is " + std::string(voxelTypeName(moving.voxelType)));
-    if (moving.dims[2] != fixed.dims[2])
-        throw UsageError("--segments maps slice k of '" + moving.name + "' to slice k of '" +
-                         fixed.name + "', but they have " + std::to_string(moving.dims[2]) + " and " +
-                         std::to_string(fixed.dims[2]) + " slices; ingest them so they correspond");
-    const std::vector<ingest::ZoomSegment> segments = ingest::readZoomSegmentFile(o.segments);
-    std::vector<ingest::SegmentSimilarity> fits;
-    for (const ingest::ZoomSegment& s : segments) fits.push_back(ingest::fitZoomSegment(s));
-
-    const double mmPerPixel = fixed.geometry.spacing.x;
-    std::string text = "registered " + moving.name + " to " + fixed.name + " by " +
-                       std::to_string(fits.size()) + " zoom segment(s)\n";
-    nlohmann::json jFits = nlohmann::json::array();
-    for (size_t i = 0; i < fits.size(); ++i) {
-        const ingest::SegmentSimilarity& f = fits[i];
-        char line[256];
+std::string segmentsText(const app::SegmentRegistration& r, double mmPerPixel) {
+    std::string text = "registered " + r.moving + " to " + r.fixed + " by " +
+                       std::to_string(r.fits.size()) + " zoom segment(s)\n";
+    char line[256];
+    for (size_t i = 0; i < r.fits.size(); ++i) {
+        const ingest::SegmentSimilarity& f = r.fits[i];
         std::snprintf(line, sizeof line,
                       "  %-12s slices %lld-%lld  scale %.4f  rotation %.3f deg  shift (%.2f, %.2f) "
                       "px  RMS %.2f px (%.3f mm)\n",
@@ -119,45 +45,25 @@ void runSegments(const RegisterOptions& o, Context& ctx) {
                       static_cast<long long>(f.lastSlice), f.scale, f.rotationDeg, f.translation.x,
                       f.translation.y, f.rmsPx, f.rmsPx * mmPerPixel);
         text += line;
-        nlohmann::json residuals = nlohmann::json::array();
         for (size_t k = 0; k < f.residualsPx.size(); ++k) {
             std::snprintf(line, sizeof line, "      %-20s slice %4lld  residual %.2f px\n",
-                          segments[i].pairs[k].name.c_str(),
-                          static_cast<long long>(segments[i].pairs[k].slice), f.residualsPx[k]);
+                          r.segments[i].pairs[k].name.c_str(),
+                          static_cast<long long>(r.segments[i].pairs[k].slice), f.residualsPx[k]);
             text += line;
-            residuals.push_back({{"name", segments[i].pairs[k].name}, {"residualPx", f.residualsPx[k]}});
         }
-        nlohmann::json m = nlohmann::json::array();
-        for (int r = 0; r < 3; ++r) m.push_back({f.fixedFromMoving[0][r], f.fixedFromMoving[1][r], f.fixedFromMoving[2][r]});
-        jFits.push_back({{"name", f.name},
-                         {"slices", {f.firstSlice, f.lastSlice}},
-                         {"scale", f.scale},
-                         {"rotationDeg", f.rotationDeg},
-                         {"translationPx", {f.translation.x, f.translation.y}},
-                         {"fixedFromMoving", m},
-                         {"rmsPx", f.rmsPx},
-                         {"pairs", residuals}});
     }
-    const AnyVolume labels = loadSource(atlas, moving);
-    AnyVolume resampled = ingest::resampleZoomSegments(std::get<Volume<uint8_t>>(labels), fits,
-                                                       fixed.dims, fixed.geometry);
-    const nlohmann::json provenance = {{"registeredFrom", moving.name},
-                                       {"to", fixed.name},
-                                       {"segmentsFile", o.segments},
-                                       {"segments", jFits}};
-    const store::SourceRecord added =
-        storeSource(atlas, o.name, moving.modality, resampled, provenance);
-    text += "  -> source " + added.name + " (" + formatDims(added.dims) + ", the grid of " +
-            fixed.name + ")";
-    ctx.result({{"source", moving.name}, {"to", fixed.name}, {"name", added.name},
-                {"contentHash", added.contentHash}, {"segments", jFits}},
-               text);
+    return text + "  -> source " + r.added.name + " (" + formatDims(r.added.dims) +
+           ", the grid of " + r.fixed + ")";
 }
 
 void run(const RegisterOptions& o, Context& ctx) {
     if (!o.segments.empty()) {
         if (o.name.empty()) throw UsageError("--segments writes a new source: give its --name");
-        runSegments(o, ctx);
+        store::Atlas atlas = store::Atlas::open(o.atlas);
+        const app::SegmentRegistration r =
+            app::registerBySegments(atlas, o.source, o.to, o.segments, o.name, ctx.execution());
+        nlohmann::json doc = app::toJson(r);
+        ctx.result(doc, segmentsText(r, atlas.source(o.to).geometry.spacing.x));
         return;
     }
     if (o.landmarks.empty()) throw UsageError("give --landmarks FILE (or --segments FILE --name NEW)");
@@ -170,8 +76,11 @@ void run(const RegisterOptions& o, Context& ctx) {
         }
     }();
     store::Atlas atlas = store::Atlas::open(o.atlas);
-    const RegisterOutcome r = registerWithLandmarks(atlas, o.source, o.to, o.landmarks, model);
-    ctx.result(r.summary, r.text);
+    const app::LandmarkRegistration r =
+        app::registerWithLandmarks(atlas, o.source, o.to, o.landmarks, model);
+    nlohmann::json doc = app::toJson(r);
+    doc.erase("landmarksRecord");
+    ctx.result(doc, registrationText(r));
 }
 
 }  // namespace
@@ -194,7 +103,7 @@ void addRegisterCommand(CLI::App& app, Context& ctx) {
     cmd->add_option("--name", o->name, "with --segments: the new source on the fixed grid");
     cmd->add_option("--model", o->model, "translation-scale, similarity or affine")
         ->capture_default_str();
-    addCommonOptions(*cmd, ctx, false);
+    addCommonOptions(*cmd, ctx, true);
     cmd->callback([o, &ctx] { run(*o, ctx); });
 }
 

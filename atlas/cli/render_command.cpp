@@ -1,11 +1,52 @@
 // cryoatlas render ATLAS --scene SCENE.json --out IMG.png [--aov depth,id,normal] [--json]
 // or, for quick looks, the same from flags: --entries liver,kidney_left --cut "z>120"
 // --view anterior --size 1024x768 ... Flags override the scene file's values. The work is in
-// render_run.cpp (shared with the demo); this file only wires the options.
+// atlas/app/render.h (shared with the API and the demo); this file wires the options, writes the
+// files and says what was done.
+#include <chrono>
+#include <cmath>
+
+#include "atlas/app/render.h"
 #include "atlas/cli/context.h"
-#include "atlas/cli/render_run.h"
+#include "atlas/cli/render_options.h"
+#include "atlas/core/text.h"
 
 namespace cryoatlas::cli {
+
+namespace {
+
+std::string formatSeconds(double s) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, s < 10 ? "%.3g s" : "%.1f s", s);
+    return buf;
+}
+
+std::string formatBytes(double b) {
+    char buf[32];
+    if (b >= 1e6)
+        std::snprintf(buf, sizeof buf, "%.3g MB", b / 1e6);
+    else if (b >= 1e3)
+        std::snprintf(buf, sizeof buf, "%.3g kB", b / 1e3);
+    else
+        std::snprintf(buf, sizeof buf, "%.0f B", b);
+    return buf;
+}
+
+}  // namespace
+
+std::string renderText(const app::SceneRender& r, const nlohmann::json& doc) {
+    std::string files;
+    for (const auto& f : doc["files"]) files += (files.empty() ? "" : ", ") + f.get<std::string>();
+    const double grids = double(r.gridBytesRead), frac = doc["gridBytesFraction"].get<double>();
+    return "wrote " + files + "\n" + std::to_string(r.frame->image.width) + "x" +
+           std::to_string(r.frame->image.height) + ", " + std::to_string(r.entries.size()) + " entr" +
+           (r.entries.size() == 1 ? "y" : "ies") + ", " + std::to_string(r.frame->stats.rays) +
+           " rays, " + std::to_string(r.frame->stats.hits) + " hits; read " + formatBytes(grids) +
+           " of grids (" + text::formatNumber(std::round(1000.0 * frac) / 10.0) +
+           "% of the atlas) and " + formatBytes(doc["sourceBytesTouched"].get<double>()) +
+           " of sources; " + formatSeconds(doc["seconds"]["total"].get<double>()) + " (trace " +
+           formatSeconds(r.frame->stats.traceSeconds) + ")";
+}
 
 void addRenderCommand(CLI::App& app, Context& ctx) {
     auto o = std::make_shared<RenderRunOptions>();
@@ -76,9 +117,22 @@ void addRenderCommand(CLI::App& app, Context& ctx) {
 
     addCommonOptions(*cmd, ctx, true);
     cmd->callback([o, &ctx] {
-        ctx.applyThreads();
-        const RenderRunResult r = runRender(*o);
-        ctx.result(r.doc, r.text);
+        const auto t0 = std::chrono::steady_clock::now();
+        checkRenderOutput(o->out);
+        const render::Scene scene = sceneFromOptions(*o);
+        const std::vector<render::Aov> aovs = render::parseAovs(o->aovs);
+        const store::Atlas atlas = store::Atlas::open(o->atlas);
+        const double openSeconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        app::SceneRender r = app::renderAtlasScene(atlas, scene, ctx.execution());
+        r.openSeconds += openSeconds;
+        const auto tWrite = std::chrono::steady_clock::now();
+        std::vector<std::string> files;
+        for (const auto& f : render::writeRender(r.frame->image, o->out, aovs)) files.push_back(f.string());
+        const double write =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - tWrite).count();
+        const nlohmann::json doc = app::toJson(r, files, write);
+        ctx.result(doc, renderText(r, doc));
     });
 }
 

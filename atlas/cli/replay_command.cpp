@@ -3,12 +3,35 @@
 // hashed again, and their recorded recipes, including the entries they use at their pinned
 // versions, and compares each mask's hash with the recorded one. Every mismatch is reported with
 // its voxel difference; any mismatch makes the exit status 3.
+#include <cstdio>
+
+#include "atlas/app/replay.h"
 #include "atlas/cli/context.h"
-#include "atlas/cli/replay_run.h"
 #include "atlas/core/error.h"
 #include "store/atlas.h"
 
 namespace cryoatlas::cli {
+
+namespace {
+
+std::string outcomeLine(const store::ReplayOutcome& r) {
+    char line[512];
+    if (r.matched)
+        std::snprintf(line, sizeof line, "  ok        %-28s %8.0f ms", r.version.ref().c_str(),
+                      r.seconds * 1e3);
+    else if (!r.error.empty())
+        std::snprintf(line, sizeof line, "  FAILED    %-28s %s", r.version.ref().c_str(),
+                      r.error.c_str());
+    else
+        std::snprintf(line, sizeof line,
+                      "  MISMATCH  %-28s +%lld -%lld voxels (recomputed %s..., recorded %s...)",
+                      r.version.ref().c_str(), static_cast<long long>(r.added),
+                      static_cast<long long>(r.removed), r.recomputedHash.substr(0, 12).c_str(),
+                      r.version.maskHash.substr(0, 12).c_str());
+    return line;
+}
+
+}  // namespace
 
 void addReplayCommand(CLI::App& app, Context& ctx) {
     struct Options {
@@ -22,16 +45,19 @@ void addReplayCommand(CLI::App& app, Context& ctx) {
     cmd->add_option("entries", o->refs, "NAME (all its versions) or NAME@V; default: everything");
     addCommonOptions(*cmd, ctx, true);
     cmd->callback([o, &ctx] {
-        ctx.applyThreads();
         const store::Atlas atlas = store::Atlas::open(o->atlas);
         std::vector<store::VersionRef> targets;
         for (const auto& r : o->refs) targets.push_back(store::parseVersionRef(r));
-        ReplaySummary s = replayAtlas(atlas, targets, [&](const std::string& line) {
-            if (!ctx.json) ctx.info(line);
-        });
-        s.doc["atlas"] = o->atlas;
-        ctx.result(s.doc, s.text);
-        if (s.matched != s.total)
+        const app::ReplaySummary s =
+            app::replayAtlas(atlas, targets, ctx.execution(), [&](const store::ReplayOutcome& r) {
+                if (!ctx.json) ctx.info(outcomeLine(r));
+            });
+        nlohmann::json doc = app::toJson(s);
+        doc["atlas"] = o->atlas;
+        ctx.result(doc, "replayed " + std::to_string(s.total) + " version(s): " +
+                            std::to_string(s.matched) + " bit-identical, " +
+                            std::to_string(s.total - s.matched) + " differ");
+        if (!s.allMatched())
             throw VerificationError("replay: " + std::to_string(s.total - s.matched) + " of " +
                                     std::to_string(s.total) + " version(s) did not reproduce");
     });

@@ -11,7 +11,7 @@
 
 #include "atlas/cli/context.h"
 #include "atlas/cli/samples_file.h"
-#include "atlas/cli/source_io.h"
+#include "atlas/app/source_io.h"
 #include "atlas/core/error.h"
 #include "atlas/core/json_file.h"
 #include "atlas/core/text.h"
@@ -67,7 +67,7 @@ void run(const SampleOptions& o, Context& ctx) {
             throw InputError("samples file " + o.addTo + " was collected from another source (" +
                              doc["source"]["name"].get<std::string>() + "); start a new file");
     }
-    const Volume<Rgb8> rgb = std::get<Volume<Rgb8>>(loadSource(atlas, s));
+    const Volume<Rgb8> rgb = std::get<Volume<Rgb8>>(app::loadSource(atlas, s));
     const std::vector<Rgb8> triples = segment::collectSamples(rgb, {outline});
     nlohmann::json polygon = nlohmann::json::array();
     for (const auto& v : outline.polygon) polygon.push_back({v.x, v.y});

@@ -7,7 +7,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "atlas/cli/atlas_resolver.h"
+#include "atlas/app/atlas_resolver.h"
 #include "atlas/cli/context.h"
 #include "atlas/core/error.h"
 #include "ingest/slice_stack.h"
@@ -63,12 +63,11 @@ void writePreview(const AnyVolume& source, const Mask& mask, int64_t z, const st
 }
 
 void run(const SegmentOptions& o, Context& ctx) {
-    ctx.applyThreads();
     if ((o.previewZ >= 0) != !o.out.empty())
         throw UsageError("--preview-z and --out go together");
     const segment::Recipe recipe = segment::readRecipe(o.recipe);
     const store::Atlas atlas = store::Atlas::open(o.atlas);
-    AtlasResolver resolver(atlas);
+    app::AtlasResolver resolver(atlas);
     const AnyVolume& source = resolver.source(recipe.source);  // loading is not a recipe step
     if (o.previewZ >= dimsOf(source)[2])
         throw UsageError("--preview-z " + std::to_string(o.previewZ) + " is outside [0, " +
@@ -76,7 +75,9 @@ void run(const SegmentOptions& o, Context& ctx) {
     const auto t0 = std::chrono::steady_clock::now();
     segment::RunOptions options;
     if (o.until >= 0) options.until = size_t(o.until);
-    const segment::RecipeResult r = segment::runRecipe(recipe, resolver, options);
+    options.progress = &ctx.progress();
+    const segment::RecipeResult r =
+        ctx.execution().run([&] { return segment::runRecipe(recipe, resolver, options); });
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (o.previewZ >= 0) writePreview(source, r.mask, o.previewZ, o.out);
 

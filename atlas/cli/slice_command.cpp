@@ -3,7 +3,7 @@
 #include <filesystem>
 
 #include "atlas/cli/context.h"
-#include "atlas/cli/source_io.h"
+#include "atlas/app/source_io.h"
 #include "atlas/core/error.h"
 #include "atlas/core/text.h"
 #include "ingest/slice_stack.h"
@@ -46,7 +46,7 @@ void addSliceCommand(CLI::App& app, Context& ctx) {
         if (o->z < 0 || o->z >= s.dims[2])
             throw UsageError("--z " + std::to_string(o->z) + " is outside [0, " +
                              std::to_string(s.dims[2] - 1) + "] for source " + s.name);
-        const AnyVolume v = loadSource(atlas, s);
+        const AnyVolume v = app::loadSource(atlas, s);
         const fs::path out(o->out);
         const fs::path tmp = out.parent_path() / (".tmp-" + out.filename().string());
         try {

@@ -1,0 +1,58 @@
+#include "atlas/app/atlas_resolver.h"
+
+#include "atlas/app/source_io.h"
+#include "atlas/app/loaded_sources.h"
+#include "atlas/core/error.h"
+#include "atlas/core/hash.h"
+#include "interop/label_file.h"
+
+namespace cryoatlas::app {
+
+const AnyVolume& AtlasResolver::source(const segment::SourceRef& ref) {
+    return mSources->get(mAtlas, ref, mRehash);
+}
+
+Mask AtlasResolver::entryMask(const segment::EntryRef& ref) {
+    if (mEntries) return mEntries(ref);
+    const store::VersionRecord v = mAtlas.version({ref.name, ref.version});
+    if (v.kind != store::VersionKind::Mask)
+        throw InputError("the recipe uses " + v.ref() + ", which is a " +
+                         store::versionKindName(v.kind) + " and has no mask");
+    return mAtlas.loadMask(v);
+}
+
+Mask AtlasResolver::importedMask(const segment::ImportedLabel& ref, const AnyVolume& source,
+                                 const std::string& sourceName) {
+    std::lock_guard lock(mMutex);
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(ref.file, ec))
+        throw InputError("the recipe imports " + ref.file + ", which no longer exists");
+    std::string& hash = mFileHashes[ref.file];  // a file's segments are hashed once per resolver
+    if (hash.empty()) {
+        try {
+            hash = hashFile(ref.file);
+        } catch (const IoError& e) {
+            mFileHashes.erase(ref.file);
+            throw InputError(std::string("the recipe imports a file that cannot be read: ") +
+                             e.what());
+        }
+    }
+    if (hash != ref.hash)
+        throw InputError(ref.file + " changed since it was imported: its SHA-256 is now " +
+                         hash.substr(0, 12) + "..., the recipe pins " + ref.hash.substr(0, 12) +
+                         "...; import the new file as a new version instead");
+    if (!mLabels || mLabelHash != hash) {
+        mLabels = std::make_shared<const interop::LabelFile>(interop::readLabelFile(ref.file));
+        mLabelHash = hash;
+    }
+    const interop::LabelFile& f = *mLabels;
+    if (ref.layer < 0 || ref.layer >= int64_t(f.layers.size()))
+        throw InputError(ref.file + ": the recipe takes layer " + std::to_string(ref.layer) +
+                         ", but the file has " + std::to_string(f.layers.size()));
+    const AnyVolume& layer = f.layers[size_t(ref.layer)];
+    interop::requireOnSourceGrid(f, size_t(ref.layer), ref.file, dimsOf(source), geometryOf(source),
+                                 sourceName);
+    return interop::maskFromLabel(layer, ref.label, geometryOf(source), ref.file);
+}
+
+}  // namespace cryoatlas::app

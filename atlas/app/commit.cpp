@@ -1,0 +1,45 @@
+#include "atlas/app/commit.h"
+
+#include <chrono>
+
+#include "atlas/app/atlas_resolver.h"
+#include "segment/recipe_runner.h"
+
+namespace cryoatlas::app {
+
+nlohmann::json toJson(const CommitOutcome& c) {
+    nlohmann::json doc = store::versionToJson(c.version);
+    doc.erase("recipe");
+    doc["seconds"] = c.seconds;
+    return doc;
+}
+
+std::vector<store::VersionRef> dependencyVersions(const segment::Recipe& recipe) {
+    std::vector<store::VersionRef> out;
+    for (const segment::EntryRef& e : segment::recipeDependencies(recipe))
+        out.push_back({e.name, e.version});
+    return out;
+}
+
+CommitOutcome commitRecipe(store::Atlas& atlas, segment::Recipe recipe, store::CommitRequest rq,
+                           const Execution& exec, AtlasResolver* shared) {
+    const auto t0 = std::chrono::steady_clock::now();
+    store::validateRequest(rq, store::VersionKind::Mask);
+    std::optional<AtlasResolver> own;
+    AtlasResolver& resolver = shared ? *shared : own.emplace(atlas);
+    segment::RunOptions options;
+    options.progress = &exec.progress();
+    const segment::RecipeResult r =
+        exec.run([&] { return segment::runRecipe(recipe, resolver, options); });
+    exec.checkCancelled();
+    segment::recordFits(recipe, r);
+    rq.source = recipe.source.name;
+    rq.recipe = segment::toJson(recipe);
+    rq.dependencies = dependencyVersions(recipe);
+    CommitOutcome out;
+    out.version = exec.run([&] { return atlas.commitMask(rq, r.mask); });
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+}
+
+}  // namespace cryoatlas::app

@@ -1,0 +1,34 @@
+// Committing a recipe's result as an entry version, for `commit`, the API's commit job, import and
+// the demo: run the recipe against the atlas, record the ellipsoids its outlines gave into the
+// stored recipe, and append the version with the entries it used as dependencies. A bad name or
+// ontology id is refused before the recipe runs; a cancelled run writes nothing.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "atlas/app/execution.h"
+#include "segment/recipe.h"
+#include "store/atlas.h"
+
+namespace cryoatlas::app {
+
+class AtlasResolver;
+
+struct CommitOutcome {
+    store::VersionRecord version;
+    double seconds = 0.0;  ///< recipe run and commit
+};
+/// The version (without its recipe) and the time, as `commit --json` and the API print them.
+nlohmann::json toJson(const CommitOutcome& c);
+
+/// `request` carries the entry name, message and metadata; source, recipe and dependencies are
+/// filled from `recipe`. With `resolver`, several commits share what it loaded (the source
+/// volume, an imported label file); without, one is made for this commit. Runs in exec's arena;
+/// its progress counts the recipe's steps and may cancel before any is written.
+CommitOutcome commitRecipe(store::Atlas& atlas, segment::Recipe recipe, store::CommitRequest request,
+                           const Execution& exec, AtlasResolver* resolver = nullptr);
+
+/// The entries a recipe uses (segment::recipeDependencies) as the store names versions.
+std::vector<store::VersionRef> dependencyVersions(const segment::Recipe& recipe);
+
+}  // namespace cryoatlas::app

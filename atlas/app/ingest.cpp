@@ -1,0 +1,94 @@
+#include "atlas/app/ingest.h"
+
+#include <filesystem>
+
+#include "atlas/app/source_io.h"
+#include "atlas/core/error.h"
+#include "atlas/core/log.h"
+#include "atlas/core/text.h"
+#include "ingest/slice_stack.h"
+#include "ingest/vh_raw.h"
+#include "ingest/volume_file.h"
+
+namespace cryoatlas::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+bool isVhRaw(const std::vector<std::string>& inputs) {
+    for (const auto& in : inputs)
+        if (text::lower(fs::path(in).extension().string()) != ".raw") return false;
+    return !inputs.empty();
+}
+
+}  // namespace
+
+store::SourceRecord ingestSource(store::Atlas& atlas, const IngestRequest& o, const Execution& exec) {
+    if (o.spacing && !(o.spacing->x > 0 && o.spacing->y > 0 && o.spacing->z > 0))
+        throw UsageError("spacing must be three positive numbers in mm, e.g. 0.33,0.33,1", "spacing");
+    if (o.inputs.empty()) throw UsageError("no inputs to ingest", "inputs");
+    // The name first, so that a taken one fails before minutes of reading.
+    if (atlas.hasSource(o.name))
+        throw ConflictError("source '" + o.name + "' already exists in atlas " +
+                                atlas.dir().string() + "; choose another name",
+                            "name");
+    return exec.run([&] {
+        AnyVolume volume;
+        nlohmann::json provenance;
+        bool fileGeometry = false;
+        if (o.inputs.size() == 1 && ingest::isVolumeFile(o.inputs[0])) {
+            if (!o.skip.empty())
+                throw UsageError("skip applies to slice stacks, not volume files", "skip");
+            volume = ingest::readVolumeFile(o.inputs[0]);
+            fileGeometry = true;
+            provenance = {{"kind", "volume-file"}, {"files", {fs::absolute(o.inputs[0]).string()}}};
+        } else if (isVhRaw(o.inputs)) {
+            ingest::VhRawLayout layout;
+            layout.width = o.rawWidth;
+            layout.height = o.rawHeight;
+            const auto files = ingest::listSliceFiles(o.inputs, o.skip);
+            auto r = ingest::readVhRawSlices(files, layout, exec.progress());
+            if (!r.missingSlices.empty()) {
+                std::string list;
+                for (int64_t z : r.missingSlices) list += (list.empty() ? "" : ", ") + std::to_string(z);
+                log::warning(std::to_string(r.missingSlices.size()) +
+                             " all-zero (missing) slice(s) kept as zeros at z = " + list);
+            }
+            volume = std::move(r.volume);
+            nlohmann::json names = nlohmann::json::array();
+            for (const auto& f : files) names.push_back(f.filename().string());
+            provenance = {{"kind", "vh-raw"},
+                          {"directory", fs::absolute(files[0]).parent_path().string()},
+                          {"files", names},
+                          {"missingSlices", r.missingSlices}};
+        } else {
+            const auto files = ingest::listSliceFiles(o.inputs, o.skip);
+            volume = ingest::readSliceStack(files, exec.progress());
+            nlohmann::json names = nlohmann::json::array();
+            for (const auto& f : files) names.push_back(f.filename().string());
+            provenance = {{"kind", "slice-stack"},
+                          {"directory", fs::absolute(files[0]).parent_path().string()},
+                          {"files", names},
+                          {"skipped", o.skip}};
+        }
+        exec.checkCancelled();
+        Geometry& g = geometryOf(volume);
+        if (o.spacing) {
+            if (fileGeometry)
+                exec.info("the given spacing overrides the spacing recorded in " + o.inputs[0]);
+            g.spacing = *o.spacing;
+        }
+        if (o.origin) g.origin = *o.origin;
+        if (o.downsample != ingest::BlockSize{1, 1, 1}) {
+            volume = ingest::downsample(volume, o.downsample);
+            provenance["downsample"] = {o.downsample[0], o.downsample[1], o.downsample[2]};
+        }
+        const store::SourceRecord s = storeSource(atlas, o.name, o.modality, volume, provenance);
+        if (!o.spacing && !fileGeometry)
+            log::warning("no spacing given for a slice stack; assumed 1,1,1 mm");
+        return s;
+    });
+}
+
+}  // namespace cryoatlas::app

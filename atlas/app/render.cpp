@@ -1,0 +1,235 @@
+#include "atlas/app/render.h"
+
+#include <chrono>
+#include <map>
+
+#include "atlas/app/selection.h"
+#include "atlas/core/error.h"
+#include "atlas/core/log.h"
+#include "render/render_entry.h"
+#include "segment/recipe.h"
+
+namespace cryoatlas::app {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+struct Chosen {
+    store::VersionRecord version;  ///< with its recipe
+    render::EntryStyle style;
+    bool byName = false;
+};
+
+std::vector<Chosen> resolveSelectors(const store::Atlas& atlas, const render::Scene& scene) {
+    std::vector<Chosen> chosen;
+    std::map<std::pair<std::string, int64_t>, size_t> seen;
+    auto add = [&](store::VersionRecord v, const render::EntryStyle& style, bool byName) {
+        const auto key = std::make_pair(v.entry, v.version);
+        if (const auto it = seen.find(key); it != seen.end()) {
+            // An entry named explicitly keeps the style written for it, wherever a query
+            // already picked it up; its place (and id) stays the first one.
+            if (byName && !chosen[it->second].byName) {
+                chosen[it->second].style = style;
+                chosen[it->second].byName = true;
+            }
+            return;
+        }
+        seen.emplace(key, chosen.size());
+        chosen.push_back({std::move(v), style, byName});
+    };
+    for (const auto& sel : scene.entries) {
+        Selection s;
+        if (!sel.name.empty())
+            s.entries.push_back({sel.name, sel.version.value_or(0)});
+        else
+            s = selectionFromJson({{"query", sel.query}}, "scene query");
+        const auto versions = resolveSelection(atlas, s, SelectionUse::Masks, true);
+        if (versions.empty())
+            log::warning("scene query " + sel.query.dump() + " selects no entry with a mask");
+        for (const auto& v : versions) add(v, sel.style, !sel.name.empty());
+    }
+    if (chosen.empty()) throw InputError("the scene selects no entry with a mask to render", "entries");
+    return chosen;
+}
+
+nlohmann::json vec(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
+
+}  // namespace
+
+SceneRender renderAtlasScene(const store::Atlas& atlas, const render::Scene& scene,
+                             const Execution& exec, SourceViews* sharedViews) {
+    return exec.run([&] {
+        const auto start = Clock::now();
+        SceneRender out;
+        out.scene = scene;
+
+        // open: selectors -> versions, and the atlas's grid bytes for the ratio.
+        const std::vector<Chosen> chosen = resolveSelectors(atlas, scene);
+        for (const auto& head : atlas.query(store::EntryQuery{}))
+            if (head.kind == store::VersionKind::Mask) {
+                std::error_code ec;
+                const auto n = fs::file_size(atlas.blobs().pathOf(head.blob), ec);
+                out.atlasGridBytes += ec ? 0 : int64_t(n);
+            }
+        out.openSeconds = secondsSince(start);
+        exec.checkCancelled();
+
+        // grids: only the selected versions' blobs.
+        const auto tGrids = Clock::now();
+        std::optional<SourceViews> ownViews;
+        SourceViews& sources = sharedViews ? *sharedViews : ownViews.emplace(atlas);
+        std::vector<std::shared_ptr<const render::EntryGrid>> grids;
+        for (const auto& c : chosen) {
+            const store::SourceRecord src = sources.record(c.version.source);
+            int64_t bytes = 0;
+            const auto grid = atlas.readMaskGrid(c.version, &bytes);
+            grids.push_back(
+                std::make_shared<const render::EntryGrid>(*grid, src.dims, src.geometry, true));
+            RenderedEntry e;
+            e.gridBlobBytes = bytes;
+            out.entries.push_back(e);
+            out.gridBytesRead += bytes;
+        }
+        out.loadGridsSeconds = secondsSince(tGrids);
+        exec.checkCancelled();
+
+        // prepare: recipes, sources, styles.
+        const auto tPrepare = Clock::now();
+        std::vector<render::RenderEntry> entries;
+        for (size_t i = 0; i < chosen.size(); ++i) {
+            const store::VersionRecord& v = chosen[i].version;
+            render::RenderEntry e;
+            e.id = int(i + 1);
+            e.name = v.entry;
+            e.version = v.version;
+            e.mask = grids[i];
+            e.style = chosen[i].style;
+            e.thresholdLo = 1.0;  // lo > hi: no threshold unless the recipe has one
+            e.thresholdHi = 0.0;
+            if (!v.recipe.is_null()) {
+                const segment::ClassifierBoundary boundary = segment::classifierBoundary(
+                    segment::recipeFromJson(v.recipe, v.ref() + " recipe"));
+                for (const segment::Ellipsoid& el : boundary.ellipsoids)
+                    e.ellipsoids.push_back({el.centre(), el.inverseCovariance(), el.scale() * el.scale()});
+                if (boundary.threshold) {
+                    e.thresholdLo = boundary.threshold->lo;
+                    e.thresholdHi = boundary.threshold->hi;
+                }
+            }
+            e.surfaceField = sources.field(v.source);
+            std::string texture;
+            if (e.surfaceField->isColour() && e.style.textureSource.empty())
+                texture = v.source;
+            else
+                texture = sources.textureSourceName(e.style.textureSource);
+            if (!texture.empty()) e.textureField = sources.field(texture);
+            render::resolveSources(e);
+            RenderedEntry& r = out.entries[i];
+            r.name = e.name;
+            r.version = e.version;
+            r.id = e.id;
+            r.source = v.source;
+            r.surface = render::surfaceSourceName(e.surface);
+            r.normal = render::normalSourceName(e.normal);
+            r.style = e.style;
+            r.textureSource = texture;
+            r.textured = e.style.texture && e.textureField != nullptr;
+            r.ellipsoids = e.ellipsoids.size();
+            r.gridLeaves = e.mask->leafCount();
+            entries.push_back(std::move(e));
+        }
+        out.prepareSeconds = secondsSince(tPrepare);
+
+        out.frame.emplace(render::renderScene(scene, entries, true, &exec.progress()));
+        out.prepareSeconds += out.frame->stats.prepareSeconds;
+        for (const auto& s : sources.opened())
+            out.sources.push_back({s.name, s.record.voxelType, s.record.dims, s.field->bytes(),
+                                   s.field->bytesTouched(), s.field->bricksTouched(), s.mapped});
+        return out;
+    });
+}
+
+nlohmann::json toJson(const SceneRender& r, const std::vector<std::string>& files, double write) {
+    nlohmann::json jEntries = nlohmann::json::array();
+    for (const auto& e : r.entries)
+        jEntries.push_back(
+            {{"name", e.name},
+             {"version", e.version},
+             {"id", e.id},
+             {"source", e.source},
+             {"surface", e.surface},
+             {"normal", e.normal},
+             {"colour", e.textured ? nlohmann::json("texture") : vec(e.style.colour)},
+             {"textureSource",
+              e.textureSource.empty() ? nlohmann::json(nullptr) : nlohmann::json(e.textureSource)},
+             {"opacity", e.style.opacity},
+             {"ellipsoids", e.ellipsoids},
+             {"gridBlobBytes", e.gridBlobBytes},
+             {"gridLeaves", e.gridLeaves}});
+    int64_t touched = 0, total = 0;
+    nlohmann::json jSources = nlohmann::json::array();
+    for (const auto& s : r.sources) {
+        touched += s.bytesTouched;
+        total += s.bytes;
+        jSources.push_back({{"name", s.name},
+                            {"type", voxelTypeName(s.type)},
+                            {"dims", s.dims},
+                            {"bytes", s.bytes},
+                            {"bytesTouched", s.bytesTouched},
+                            {"bricksTouched", s.bricksTouched},
+                            {"mapped", s.mapped}});
+    }
+    const render::RenderStats& st = r.frame->stats;
+    const render::Scene& scene = r.scene;
+    const double totalSeconds = r.openSeconds + r.loadGridsSeconds + r.prepareSeconds + st.traceSeconds + write;
+    auto ratio = [](int64_t a, int64_t b) { return b > 0 ? double(a) / double(b) : 0.0; };
+    return {{"files", files},
+            {"image", {{"width", r.frame->image.width}, {"height", r.frame->image.height}}},
+            {"camera",
+             {{"projection", scene.camera.projection == render::Projection::Perspective
+                                 ? "perspective"
+                                 : "orthographic"},
+              {"view", render::viewName(scene.camera.view)},
+              {"eye", vec(r.frame->camera.eye())},
+              {"forward", vec(r.frame->camera.forward())},
+              {"up", vec(r.frame->camera.up())}}},
+            {"entries", jEntries},
+            {"cuts", scene.cuts.size()},
+            {"quality",
+             {{"raysPerPixel", scene.quality.raysPerPixel},
+              {"stepsPerVoxel", scene.quality.stepsPerVoxel},
+              {"refine", scene.quality.refine},
+              {"blocky", scene.quality.blocky}}},
+            {"rays", st.rays},
+            {"samples", st.samples},
+            {"bricksVisited", st.bricksVisited},
+            {"voxelsVisited", st.voxelsVisited},
+            {"hits", st.hits},
+            {"cutFaceHits", st.cutFaceHits},
+            {"refined",
+             {{"colour", st.refinedByColour},
+              {"threshold", st.refinedByThreshold},
+              {"mask", st.refinedByMask}}},
+            {"gridBytesRead", r.gridBytesRead},
+            {"atlasGridBytes", r.atlasGridBytes},
+            {"gridBytesFraction", ratio(r.gridBytesRead, r.atlasGridBytes)},
+            {"sourceBytesTouched", touched},
+            {"sourceBytes", total},
+            {"sourceBytesFraction", ratio(touched, total)},
+            {"sources", jSources},
+            {"seconds",
+             {{"open", r.openSeconds},
+              {"loadGrids", r.loadGridsSeconds},
+              {"prepare", r.prepareSeconds},
+              {"trace", st.traceSeconds},
+              {"write", write},
+              {"total", totalSeconds}}}};
+}
+
+}  // namespace cryoatlas::app
