@@ -6,6 +6,11 @@
 // is scored against it with Dice on the colour grid. The CLI half runs the same walkthrough as a
 // curator would (init, ingest, commit, render) and checks that it gives the same masks.
 //
+// Beside the four organ recipes (the "before"), eyes_outlined.recipe.json segments the eyes from
+// outlines drawn on the photos and filled between slices (the "after", scored against the same
+// labels), and the liver and the lung are tried with their neighbours' committed entries
+// subtracted (logical steps on entries at version 1), which the README reports as not helping.
+//
 // CRYOATLAS_FROG_OUT=DIR also writes, per organ, overlays of the recipe's mask (green) and the
 // registered reference (magenta outline) on a few colour slices, for looking at.
 #include <gtest/gtest.h>
@@ -54,9 +59,53 @@ const std::vector<Organ> kOrgans = {
     {"lung", {11}, 0.55},
 };
 
+/// Recipes that redo an organ of kOrgans another way, each scored against that organ's labels
+/// with its own bar (it reaches 0.869).
+struct Improved {
+    std::string recipe;  ///< examples/frog/<recipe>.recipe.json
+    std::string organ;   ///< the organ of kOrgans it redoes
+    std::set<uint8_t> labels;
+    double minDice;
+};
+const std::vector<Improved> kImproved = {
+    {"eyes_outlined", "eyes", {4, 5}, 0.84},
+};
+
+/// Steps tried at the end of the colour recipes, measured and reported but not held to a bar:
+/// subtracting committed neighbours does not help, since the organs share one dark red and each
+/// neighbour's recipe takes as much of the organ as the organ's recipe takes of the neighbour
+/// (liver 0.600 -> 0.532); filling the eyes per slice gains a little (the lens inside the ring).
+segment::RecipeStep subtractStep(const std::string& entry) {
+    segment::LogicalStep step;
+    step.op = segment::LogicalOp::Subtract;
+    step.entry = {entry, 1};
+    return step;
+}
+segment::RecipeStep fillHolesPerZSlice() {
+    segment::FillHolesStep step;
+    step.axis = 2;
+    return step;
+}
+struct Variant {
+    std::string figure;  ///< dice_<figure>
+    std::string organ;   ///< the recipe of kOrgans it extends (entries: kOrgans at version 1)
+    std::set<uint8_t> labels;
+    std::vector<segment::RecipeStep> extra;
+};
+const std::vector<Variant>& variants() {
+    static const std::vector<Variant> v = {
+        {"liver_minus_heart_lung", "liver", {10}, {subtractStep("heart"), subtractStep("lung")}},
+        {"liver_minus_heart", "liver", {10}, {subtractStep("heart")}},
+        {"lung_minus_liver", "lung", {11}, {subtractStep("liver")}},
+        {"eyes_fill_holes_z", "eyes", {4, 5}, {fillHolesPerZSlice()}},
+    };
+    return v;
+}
+
 fs::path exampleDir() { return fs::path(CRYOATLAS_SOURCE_DIR) / "examples" / "frog"; }
 
-/// Serves the colour stack as source "colour" (hash-checked); frog recipes use no other entries.
+/// Serves the colour stack as source "colour" (hash-checked), and as entries at version 1 the
+/// masks of the organ recipes run so far (what committing them in this order would hold).
 class FrogResolver : public segment::RecipeResolver {
 public:
     explicit FrogResolver(const AnyVolume& colour) : mColour(colour), mHash(hashVolume(colour)) {}
@@ -67,13 +116,38 @@ public:
         return mColour;
     }
     Mask entryMask(const segment::EntryRef& ref) override {
-        throw NotFoundError("frog recipes use no entries, asked for " + ref.name);
+        const auto it = mEntries.find(ref.name);
+        if (it == mEntries.end() || ref.version != 1)
+            throw NotFoundError("no frog entry " + ref.name + "@" + std::to_string(ref.version));
+        return it->second;
     }
+    void addEntry(const std::string& name, const Mask& mask) { mEntries[name] = mask; }
 
 private:
     const AnyVolume& mColour;
     std::string mHash;
+    std::map<std::string, Mask> mEntries;
 };
+
+/// Dice of `mask` against the reference voxels whose label is in `labels`; also the two counts.
+struct DiceCount {
+    int64_t mask = 0, reference = 0, both = 0;
+    double dice() const {
+        return mask + reference ? 2.0 * double(both) / double(mask + reference) : 1.0;
+    }
+};
+DiceCount countDice(const Mask& mask, const Volume<uint8_t>& ref, const std::set<uint8_t>& labels) {
+    DiceCount c;
+    for (int64_t z = 0; z < ref.dim(2); ++z)
+        for (int64_t y = 0; y < ref.dim(1); ++y)
+            for (int64_t x = 0; x < ref.dim(0); ++x) {
+                const bool inRef = labels.count(ref(x, y, z)) != 0, inMask = mask.get(x, y, z);
+                c.mask += inMask;
+                c.reference += inRef;
+                c.both += inMask && inRef;
+            }
+    return c;
+}
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -187,6 +261,7 @@ TEST(FrogWalkthrough, RegistrationAndDicePerOrgan) {
             segment::readRecipe((exampleDir() / (organ.name + ".recipe.json")).string());
         const segment::RecipeResult r = segment::runRecipe(recipe, resolver);
         const double seconds = secondsSince(t0);
+        resolver.addEntry(organ.name, r.mask);
         int64_t inter = 0, a = 0, b = 0;
         const Volume<uint8_t>& ref = d.reference;
         Volume<uint8_t> refOrgan(ref.dims(), 0);
@@ -248,6 +323,50 @@ TEST(FrogWalkthrough, RegistrationAndDicePerOrgan) {
                 }
         }
     }
+    // The "after": recipes that redo an organ, scored against the same labels.
+    std::printf("\nredone       organ   voxels (recipe)  voxels (LBL)    Dice   bar   seconds\n");
+    for (const Improved& imp : kImproved) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const segment::RecipeResult r = segment::runRecipe(
+            segment::readRecipe((exampleDir() / (imp.recipe + ".recipe.json")).string()), resolver);
+        const double seconds = secondsSince(t0);
+        const DiceCount c = countDice(r.mask, d.reference, imp.labels);
+        std::printf("%-14s %-6s %15lld  %12lld  %6.3f  %4.2f  %7.2f  (was %.3f)\n",
+                    imp.recipe.c_str(), imp.organ.c_str(), (long long)c.mask,
+                    (long long)c.reference, c.dice(), imp.minDice, seconds,
+                    figures["dice_" + imp.organ].get<double>());
+        figures["dice_" + imp.recipe] = c.dice();
+        EXPECT_GE(c.dice(), imp.minDice) << imp.recipe;
+        if (!overlays.empty()) {
+            Volume<uint8_t> refOrgan(d.reference.dims(), 0);
+            int64_t z0 = refOrgan.dim(2), z1 = -1;
+            for (int64_t z = 0; z < refOrgan.dim(2); ++z)
+                for (int64_t y = 0; y < refOrgan.dim(1); ++y)
+                    for (int64_t x = 0; x < refOrgan.dim(0); ++x)
+                        if (imp.labels.count(d.reference(x, y, z))) {
+                            refOrgan(x, y, z) = 1;
+                            z0 = std::min(z0, z);
+                            z1 = std::max(z1, z);
+                        }
+            for (int q = 1; q <= 3 && z1 >= 0; ++q) {
+                const int64_t z = z0 + (z1 - z0) * q / 4;
+                writeOverlay(std::get<Volume<Rgb8>>(d.colour), r.mask, refOrgan, z,
+                             overlays / (imp.recipe + "_z" + std::to_string(z) + ".png"));
+            }
+        }
+    }
+    // Steps tried on the colour recipes: measured, not held to a bar.
+    for (const Variant& var : variants()) {
+        segment::Recipe recipe =
+            segment::readRecipe((exampleDir() / (var.organ + ".recipe.json")).string());
+        recipe.steps.insert(recipe.steps.end(), var.extra.begin(), var.extra.end());
+        const DiceCount c =
+            countDice(segment::runRecipe(recipe, resolver).mask, d.reference, var.labels);
+        std::printf("%-24s %12lld voxels  Dice %.3f (the recipe alone: %.3f)\n", var.figure.c_str(),
+                    (long long)c.mask, c.dice(), figures["dice_" + var.organ].get<double>());
+        figures["dice_" + var.figure] = c.dice();
+    }
+
     // Mask slice k is colour slice k once 15.png is skipped: no other offset agrees better.
     for (const auto& [o, v] : meanShifted) {
         if (o != 0) {
@@ -292,6 +411,16 @@ TEST(FrogWalkthrough, CuratorCommandsIngestCommitAndRender) {
             segment::runRecipe(segment::readRecipe(recipe.string()), resolver);
         EXPECT_EQ(committed["maskHash"], mine.hash) << organ.name;
         EXPECT_EQ(committed["statistics"]["voxels"], mine.mask.count()) << organ.name;
+    }
+    for (const Improved& imp : kImproved) {
+        const fs::path recipe = exampleDir() / (imp.recipe + ".recipe.json");
+        const auto committed = nlohmann::json::parse(
+            cli("commit " + atlas + " --recipe '" + recipe.string() + "' --name " + imp.recipe +
+                " -m 'frog walkthrough, redone' --json --quiet")
+                .out);
+        EXPECT_EQ(committed["maskHash"],
+                  segment::runRecipe(segment::readRecipe(recipe.string()), resolver).hash)
+            << imp.recipe;
     }
     const fs::path image = dir / "cut.png";
     const auto render = nlohmann::json::parse(
