@@ -1,4 +1,5 @@
-// Shared benchmark helpers: a wall clock, medians over repeated runs, the real data directory.
+// Shared benchmark helpers: a wall clock, medians over repeated runs (also of two measurements
+// taken alternately), the real data directory.
 #pragma once
 
 #include <algorithm>
@@ -7,6 +8,7 @@
 #include <filesystem>
 #include <functional>
 #include <optional>
+#include <utility>
 #include <vector>
 
 namespace cryoatlas::bench {
@@ -27,6 +29,23 @@ inline double medianSeconds(int runs, const std::function<void()>& fn) {
         t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
     }
     return median(std::move(t));
+}
+
+/// Runs a and b alternately, `runs` times each, and returns their median wall times in seconds
+/// (first a, then b). Alternating makes both medians see the same machine load, which matters
+/// when one is the bound the other is judged against.
+inline std::pair<double, double> medianSecondsAlternating(int runs, const std::function<void()>& a,
+                                                          const std::function<void()>& b) {
+    std::vector<double> ta, tb;
+    for (int i = 0; i < runs; ++i) {
+        for (int k = 0; k < 2; ++k) {
+            const auto t0 = std::chrono::steady_clock::now();
+            (k == 0 ? a : b)();
+            (k == 0 ? ta : tb)
+                .push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        }
+    }
+    return {median(std::move(ta)), median(std::move(tb))};
 }
 
 /// $CRYOATLAS_DATA, else ../shared/data beside the repository, when it exists.

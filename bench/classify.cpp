@@ -5,7 +5,9 @@
 // interactive loop: refit from ~2000 samples and reclassify one 512 x 512 slice.
 // The volume is the 512 x 512 x 250 phantom (seed 1, supersample 1); the ellipsoids are fitted
 // (f = 3) to ~2000 voxels of each of its 8 largest objects, in decreasing size.
-// Figures are medians of --runs runs (default 7).
+// Last, the thread scaling of direct evaluation (1 and 2 ellipsoids on 1 and 2 threads, whatever
+// --threads says) beside the bound measured alternately on the same threads, with the goals.
+// Figures are medians of --runs runs (default 7; at least 11 for the thread scaling).
 //   bench_classify [--threads N] [--runs R] [--size X,Y,Z]
 #include <algorithm>
 #include <chrono>
@@ -14,6 +16,7 @@
 #include <cstring>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <vector>
 
 #include "atlas/core/parallel.h"
@@ -32,28 +35,30 @@ double now() {
         .count();
 }
 
+// One threaded read of all of `words` (a sum, in 8 MiB chunks on TBB's pool as limited now).
+uint64_t readOnce(const std::vector<uint64_t>& words) {
+    return parallelReduce<uint64_t>(
+        0, int64_t(words.size()), int64_t(1) << 20, 0,
+        [&](int64_t b, int64_t e) {
+            // Four accumulators so the adds are not one dependent chain (the loop vectorises).
+            uint64_t s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+            int64_t i = b;
+            for (; i + 4 <= e; i += 4) {
+                s0 += words[size_t(i)];
+                s1 += words[size_t(i + 1)];
+                s2 += words[size_t(i + 2)];
+                s3 += words[size_t(i + 3)];
+            }
+            for (; i < e; ++i) s0 += words[size_t(i)];
+            return s0 + s1 + s2 + s3;
+        },
+        [](uint64_t a, uint64_t b) { return a + b; });
+}
+
 // Threaded read of `words` 64-bit words; returns the median bytes per second.
 double readBandwidth(const std::vector<uint64_t>& words, int runs, uint64_t& sink) {
-    const int64_t n = int64_t(words.size());
-    const double t = bench::medianSeconds(runs, [&] {
-        sink += parallelReduce<uint64_t>(
-            0, n, int64_t(1) << 20, 0,
-            [&](int64_t b, int64_t e) {
-                // Four accumulators so the adds are not one dependent chain.
-                uint64_t s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-                int64_t i = b;
-                for (; i + 4 <= e; i += 4) {
-                    s0 += words[size_t(i)];
-                    s1 += words[size_t(i + 1)];
-                    s2 += words[size_t(i + 2)];
-                    s3 += words[size_t(i + 3)];
-                }
-                for (; i < e; ++i) s0 += words[size_t(i)];
-                return s0 + s1 + s2 + s3;
-            },
-            [](uint64_t a, uint64_t b) { return a + b; });
-    });
-    return double(n) * 8.0 / t;
+    const double t = bench::medianSeconds(runs, [&] { sink += readOnce(words); });
+    return double(words.size()) * 8.0 / t;
 }
 
 // ~count voxels of label `label`, spread evenly over the volume.
@@ -97,6 +102,50 @@ void printSuite(const Volume<Rgb8>& rgb, const EllipsoidSet& all, int runs, doub
     }
 }
 
+// The goals for direct evaluation of 1 and 2 ellipsoids on 1 and 2 threads: at least 50%
+// of the read-bandwidth bound, and 2 threads at least 1.8 times 1 thread. Each timed
+// classification alternates with a timed read of the 1 GiB buffer on the same threads, so the
+// figure and its bound see the same machine load; both are medians of `runs`.
+void printThreadScaling(const Volume<Rgb8>& rgb, const EllipsoidSet& all,
+                        const std::vector<uint64_t>& big, int runs) {
+    constexpr double kGoalOfBound = 0.5, kGoalScaling = 1.8;
+    const double voxels = double(rgb.size());
+    std::printf(
+        "thread scaling, direct (%s kernel), median of %d runs each, every classification run "
+        "alternating with a 1 GiB read on the same threads (the bound: GB/s / 3 B per voxel)\n",
+        std::string(detail::directKernelName(detail::bestDirectKernel())).c_str(), runs);
+    std::printf("%-3s %7s %9s %9s %9s %-18s %8s %-14s\n", "n", "threads", "Gvox/s", "bound",
+                "of bound", "goal >= 50%", "2t / 1t", "goal >= 1.8x");
+    uint64_t sink = 0;
+    for (size_t n : {1, 2}) {
+        if (n > all.size()) break;
+        EllipsoidSet set;
+        set.ellipsoids.assign(all.ellipsoids.begin(), all.ellipsoids.begin() + std::ptrdiff_t(n));
+        double oneThread = 0.0;
+        for (int threads : {1, 2}) {
+            ThreadLimit limit(threads);
+            const int actual = ThreadLimit::current();
+            const auto [tClassify, tRead] = bench::medianSecondsAlternating(
+                runs, [&] { sink ^= classify(rgb, set, ClassifyMethod::Direct).words()[0]; },
+                [&] { sink += readOnce(big); });
+            const double g = voxels / tClassify / 1e9;
+            const double bound = double(big.size()) * 8.0 / tRead / 3.0 / 1e9;
+            char goal[32], ratio[16] = "", ratioGoal[16] = "";
+            std::snprintf(goal, sizeof(goal), "%s", g >= kGoalOfBound * bound ? "met" : "MISSED");
+            if (threads == 1) {
+                oneThread = g;
+            } else {
+                std::snprintf(ratio, sizeof(ratio), "%.2fx", g / oneThread);
+                std::snprintf(ratioGoal, sizeof(ratioGoal), "%s",
+                              g >= kGoalScaling * oneThread ? "met" : "MISSED");
+            }
+            std::printf("%-3zu %7d %9.2f %9.2f %8.0f%% %-18s %8s %-14s\n", n, actual, g, bound,
+                        100.0 * g / bound, goal, ratio, ratioGoal);
+        }
+    }
+    if (sink == 42) std::printf(" ");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -111,7 +160,9 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
-    ThreadLimit limit(threads);
+    // The suites run under --threads; the thread-scaling section sets its own limits after.
+    std::optional<ThreadLimit> limit;
+    limit.emplace(threads);
     const int nthreads = ThreadLimit::current();
 
     double t0 = now();
@@ -133,7 +184,6 @@ int main(int argc, char** argv) {
     std::vector<uint64_t> big(size_t(1) << 27);
     std::iota(big.begin(), big.end(), uint64_t(0));
     const double bw = readBandwidth(big, runs, sink);
-    big = {};
     std::vector<uint64_t> same(size_t(voxels * 3 / 8));
     std::iota(same.begin(), same.end(), uint64_t(0));
     const double bwSame = readBandwidth(same, runs, sink);
@@ -206,6 +256,9 @@ int main(int argc, char** argv) {
         "interactive: refit %zu samples + reclassify one %ldx%ld slice: %.2f ms (fit %.2f ms;"
         " goal <= 50 ms; %ld voxels inside)\n",
         interactiveSamples.size(), rgb.dim(0), rgb.dim(1), tLoop * 1e3, tFit * 1e3, inside);
+
+    limit.reset();
+    printThreadScaling(rgb, all, big, std::max(runs, 11));
     if (sink == 42) std::printf(" ");
     return 0;
 }

@@ -190,52 +190,81 @@ struct RowJob {
     int64_t ny;
 };
 
-// One 64-voxel word of a row: the voxels [xs, xe) of word w. A full word is read in place; a
-// partial one is copied into `buf` (zero elsewhere) and the result is masked to its voxels.
-struct Word {
-    const uint8_t* rgb;  // 192 bytes
-    uint64_t valid;
-};
+// A block may read up to kWordSlack bytes before and after its word's 192 bytes (the AVX2
+// kernel reads 8 voxels as one 32-byte load that starts 4 bytes before them).
+constexpr int64_t kWordSlack = 4;
 
-inline Word wordAt(const Rgb8* row, int64_t w, int64_t xs, int64_t xe, uint8_t* buf) {
-    if (xe - xs == 64) return {reinterpret_cast<const uint8_t*>(row + xs), ~uint64_t(0)};
-    std::memset(buf, 0, 192);
-    const int64_t off = xs - w * 64, n = xe - xs;
-    std::memcpy(buf + 3 * off, row + xs, size_t(3 * n));
-    const uint64_t bits = n == 64 ? ~uint64_t(0) : ((uint64_t(1) << n) - 1);
-    return {buf, bits << off};
-}
-
-// Calls block(rgb192) -> bits for each word of rows [rb, re) of the job and stores the word.
+// Calls block(rgb192) -> bits for each 64-voxel word of rows [rb, re) of the job and stores the
+// word. A full word is read in place unless its slack would leave the volume's buffer; such
+// words and partial ones (the region's x ends) are copied into a zero-padded buffer, and the
+// result is masked to the word's voxels.
 template <typename Block>
 inline void driveRows(const RowJob& job, int64_t rb, int64_t re, Block&& block) {
-    alignas(64) uint8_t buf[192];
+    alignas(64) uint8_t buf[64 + 192 + 64];
+    uint8_t* const bufWord = buf + 64;
     const int64_t x0 = job.box.begin[0], x1 = job.box.end[0];
+    const uint8_t* const first = reinterpret_cast<const uint8_t*>(job.volume->data());
+    const uint8_t* const last = first + 3 * job.volume->size();
     for (int64_t r = rb; r < re; ++r) {
         const int64_t y = job.box.begin[1] + r % job.ny, z = job.box.begin[2] + r / job.ny;
         const Rgb8* src = &(*job.volume)(0, y, z);
         uint64_t* dst = job.mask->row(y, z);
+        // The mask is not zero-filled (runRows): the words outside the region's are zero.
+        std::fill(dst, dst + (x0 >> 6), uint64_t(0));
+        std::fill(dst + ((x1 - 1) >> 6) + 1, dst + job.mask->wordsPerRow(), uint64_t(0));
         for (int64_t w = x0 >> 6; w <= (x1 - 1) >> 6; ++w) {
-            // 4 KiB ahead (about 21 words): measured 25-35% faster on one thread than relying
-            // on the hardware prefetcher alone. A prefetch past the buffer never faults; the
-            // address is formed as an integer so no out-of-range pointer exists.
-            __builtin_prefetch(
-                reinterpret_cast<const void*>(reinterpret_cast<uintptr_t>(src + w * 64) + 4096));
-            const Word word = wordAt(src, w, std::max(x0, w * 64), std::min(x1, w * 64 + 64), buf);
-            dst[w] = block(word.rgb) & word.valid;
+            // Each of the word's 3 cache lines, 2 KiB (about 10 words) ahead. On one thread of
+            // a Zen 3 EPYC this was measured faster than no prefetch and than the former single
+            // line per word 4 KiB ahead (which was slower than none there). A prefetch past the
+            // buffer never faults; the address is formed as an integer so no out-of-range
+            // pointer exists.
+            const uintptr_t ahead = reinterpret_cast<uintptr_t>(src + w * 64) + 2048;
+            for (int line = 0; line < 3; ++line)
+                __builtin_prefetch(reinterpret_cast<const void*>(ahead + 64 * line));
+            const int64_t xs = std::max(x0, w * 64), xe = std::min(x1, w * 64 + 64);
+            const uint8_t* p = reinterpret_cast<const uint8_t*>(src + w * 64);
+            if (xe - xs == 64 && p - first >= kWordSlack && last - (p + 192) >= kWordSlack) {
+                dst[w] = block(p);
+                continue;
+            }
+            std::memset(buf, 0, sizeof(buf));
+            const int64_t off = xs - w * 64, n = xe - xs;
+            std::memcpy(bufWord + 3 * off, src + xs, size_t(3 * n));
+            const uint64_t bits = n == 64 ? ~uint64_t(0) : ((uint64_t(1) << n) - 1);
+            dst[w] = block(bufWord) & (bits << off);
         }
     }
 }
 
+// The mask is allocated without a fill: every word is written here, in the threaded loops
+// (region rows by the kernels and driveRows, the other rows zeroed), so that neither the fill
+// nor the first-touch page faults of a fresh mask run on one thread.
 template <typename RowsFn>
 Mask runRows(const Volume<Rgb8>& volume, const std::optional<VoxelBox>& region, bool threaded,
              RowsFn&& rows) {
     const VoxelBox box = resolveRegion(region, volume.dims());
-    Mask mask(volume.dims(), volume.geometry());
-    if (box.empty()) return mask;
+    if (box.empty()) return Mask(volume.dims(), volume.geometry());
+    Mask mask = Mask::uninitialised(volume.dims(), volume.geometry());
+    const Dims& d = volume.dims();
+    // About 64 Ki voxels (192 KiB of colour) per chunk: 4 chunks per 512 x 512 slice, so that 2
+    // threads share even one slice, and about 1000 on the 512 x 512 x 250 phantom, few enough
+    // that scheduling them costs little.
+    const int64_t grain = std::max<int64_t>(1, 65536 / (box.end[0] - box.begin[0]));
+    if (box.begin[1] > 0 || box.end[1] < d[1] || box.begin[2] > 0 || box.end[2] < d[2]) {
+        const int64_t rowWords = mask.wordsPerRow();
+        parallelChunks(
+            0, d[1] * d[2], std::max<int64_t>(1, 65536 / std::max<int64_t>(1, d[0])),
+            [&](int64_t rb, int64_t re) {
+                for (int64_t r = rb; r < re; ++r) {
+                    const int64_t y = r % d[1], z = r / d[1];
+                    if (y < box.begin[1] || y >= box.end[1] || z < box.begin[2] || z >= box.end[2])
+                        std::fill_n(mask.row(y, z), rowWords, uint64_t(0));
+                }
+            },
+            threaded);
+    }
     const RowJob job{&volume, &mask, box, box.end[1] - box.begin[1]};
     const int64_t nrows = job.ny * (box.end[2] - box.begin[2]);
-    const int64_t grain = std::max<int64_t>(1, 65536 / (box.end[0] - box.begin[0]));
     parallelChunks(
         0, nrows, grain, [&](int64_t rb, int64_t re) { rows(job, rb, re); }, threaded);
     return mask;
@@ -284,11 +313,20 @@ void rowsPortable(const RowJob& job, int64_t rb, int64_t re,
 // the box's extreme |u|. So P_f <= tIn means inside and P_f > tOut means outside, with tIn, tOut =
 // T -+ 2^-20 bound rounded outward; the rare voxels in between (about 1e-6 of the form's range
 // around the boundary) are decided by the exact double form.
+// The AVX2 kernel filters with the same form written in x itself (h, k, hIn, hOut), which saves
+// the origin subtraction per voxel: P(x - o) = Q(x) + k . x + P(-o) exactly, where Q has the
+// same quadratic coefficients and k_i = b_i - 2 c_ii o_i - sum_{j != i} c_ij o_j (exact in 128-bit
+// integers), so x is inside iff Q(x) + k . x <= T - P(-o). The same argument bounds the float
+// error by 2^-21 times the terms' sum at the box's largest x (0 <= x <= hi). That margin is
+// wider than with u: on the phantom 1.7e-4 and 6.4e-4 of the evaluated voxels of its two
+// largest objects' ellipsoids are left to the exact form, against 2.6e-5 and 1.2e-4 with u,
+// which costs far less than the three subtractions per 8 voxels that it saves.
 struct SimdForm {
     uint8_t lo[3], hi[3];
     int32_t o[3];
     double c00, c11, c22, c01, c02, c12, b0, b1, b2, t;
     float f00, f11, f22, f01, f02, f12, g0, g1, g2, tIn, tOut;
+    float h00, h11, h22, h01, h02, h12, k0, k1, k2, hIn, hOut;  // in x, not u (AVX2)
 };
 
 float floatBelow(double v) {
@@ -301,6 +339,41 @@ float floatAbove(double v) {
     float f = float(v);
     if (double(f) < v) f = std::nextafter(f, std::numeric_limits<float>::infinity());
     return f;
+}
+
+// The filter form in x (see SimdForm). |c_ij| < 2^52 and o_i <= 255, so every product below
+// is under 2^70 and 128-bit integers hold the coefficients and P(-o) exactly.
+void setFormInX(const LatticeForm& f, SimdForm& s) {
+    __extension__ typedef __int128 Int128;
+    const Int128 o0 = f.origin[0], o1 = f.origin[1], o2 = f.origin[2];
+    const Int128 c00 = f.c00, c11 = f.c11, c22 = f.c22, c01 = f.c01, c02 = f.c02, c12 = f.c12;
+    const Int128 k0 = f.b0 - 2 * c00 * o0 - c01 * o1 - c02 * o2;
+    const Int128 k1 = f.b1 - 2 * c11 * o1 - c01 * o0 - c12 * o2;
+    const Int128 k2 = f.b2 - 2 * c22 * o2 - c02 * o0 - c12 * o1;
+    const Int128 atMinusO = c00 * o0 * o0 + c11 * o1 * o1 + c22 * o2 * o2 + c01 * o0 * o1 +
+                            c02 * o0 * o2 + c12 * o1 * o2 - f.b0 * o0 - f.b1 * o1 - f.b2 * o2;
+    const Int128 t = f.threshold - atMinusO;
+    s.h00 = float(f.c00);
+    s.h11 = float(f.c11);
+    s.h22 = float(f.c22);
+    s.h01 = float(f.c01);
+    s.h02 = float(f.c02);
+    s.h12 = float(f.c12);
+    s.k0 = float(static_cast<long double>(k0));
+    s.k1 = float(static_cast<long double>(k1));
+    s.k2 = float(static_cast<long double>(k2));
+    // In long double (64-bit mantissa): each conversion and operation is within a relative
+    // 2^-63, covered by the 2^-40 slack; the margin proper is 2^-20 of the bound, as for u.
+    auto mag = [](Int128 v) { return std::fabs(static_cast<long double>(v)); };
+    const long double x0 = f.hi[0], x1 = f.hi[1], x2 = f.hi[2];
+    const long double bound = mag(c00) * x0 * x0 + mag(c11) * x1 * x1 + mag(c22) * x2 * x2 +
+                              mag(c01) * x0 * x1 + mag(c02) * x0 * x2 + mag(c12) * x1 * x2 +
+                              mag(k0) * x0 + mag(k1) * x1 + mag(k2) * x2;
+    const long double tl = static_cast<long double>(t);
+    const long double margin =
+        std::ldexp(bound, -20) + std::ldexp(std::fabs(tl) + bound, -40) + 1.0L;
+    s.hIn = floatBelow(double(tl - margin));
+    s.hOut = floatAbove(double(tl + margin));
 }
 
 std::vector<SimdForm> simdForms(const std::vector<LatticeForm>& forms) {
@@ -341,26 +414,34 @@ std::vector<SimdForm> simdForms(const std::vector<LatticeForm>& forms) {
         const double margin = std::ldexp(bound, -20);
         s.tIn = floatBelow(s.t - margin);
         s.tOut = floatAbove(s.t + margin);
+        setFormInX(f, s);
         out.push_back(s);
     }
     return out;
 }
 
-// pshufb masks that gather channel ch of 16 voxels from three 16-byte vectors.
-struct Shuffles {
-    int8_t m[3][3][16];
+// Deinterleaving 16 voxels (48 bytes, as three 16-byte vectors a, b, c) into channel planes:
+// byte k of the 48 is channel k % 3, so position j of a, b and c holds channels j % 3,
+// (j + 1) % 3 and (j + 2) % 3. Each channel therefore takes every position from exactly one of
+// the three (two byte blends), and one pshufb puts its 16 bytes in voxel order: 3 operations
+// per channel instead of 3 shuffles and 2 ors. Both 128-bit lanes use the same masks.
+struct Deinterleave {
+    int8_t fromB[3][32], fromC[3][32], order[3][32];
 };
-constexpr Shuffles makeShuffles() {
-    Shuffles s{};
+constexpr Deinterleave makeDeinterleave() {
+    Deinterleave d{};
     for (int ch = 0; ch < 3; ++ch)
-        for (int v = 0; v < 3; ++v)
-            for (int j = 0; j < 16; ++j) {
-                const int src = 3 * j + ch;
-                s.m[ch][v][j] = int8_t(src / 16 == v ? src % 16 : -128);
+        for (int j = 0; j < 16; ++j) {
+            const int k = j % 3 == ch ? j : (j + 1) % 3 == ch ? 16 + j : 32 + j;
+            for (int lane = 0; lane < 2; ++lane) {
+                d.fromB[ch][16 * lane + j] = int8_t(k >= 16 && k < 32 ? -128 : 0);
+                d.fromC[ch][16 * lane + j] = int8_t(k >= 32 ? -128 : 0);
+                d.order[ch][16 * lane + k / 3] = int8_t(j);
             }
-    return s;
+        }
+    return d;
 }
-alignas(16) constexpr Shuffles kShuffles = makeShuffles();
+alignas(32) constexpr Deinterleave kDeinterleave = makeDeinterleave();
 
 // vpermt2b / vpermb indices that gather channel ch of 64 voxels from 192 bytes.
 struct Permutes {
@@ -386,17 +467,50 @@ alignas(64) constexpr Permutes kPermutes = makePermutes();
 
 #define CRYOATLAS_AVX2 "avx2,fma"
 
-__attribute__((target(CRYOATLAS_AVX2))) inline __m256 polyFloatAvx2(const SimdForm& f, __m256 u0,
-                                                                    __m256 u1, __m256 u2) {
-    const __m256 t0 = _mm256_fmadd_ps(
-        _mm256_set1_ps(f.f00), u0,
-        _mm256_fmadd_ps(_mm256_set1_ps(f.f01), u1,
-                        _mm256_fmadd_ps(_mm256_set1_ps(f.f02), u2, _mm256_set1_ps(f.g0))));
-    const __m256 t1 =
-        _mm256_fmadd_ps(_mm256_set1_ps(f.f11), u1,
-                        _mm256_fmadd_ps(_mm256_set1_ps(f.f12), u2, _mm256_set1_ps(f.g1)));
-    const __m256 t2 = _mm256_fmadd_ps(_mm256_set1_ps(f.f22), u2, _mm256_set1_ps(f.g2));
-    return _mm256_fmadd_ps(u0, t0, _mm256_fmadd_ps(u1, t1, _mm256_mul_ps(u2, t2)));
+// The AVX2 kernel's constants per ellipsoid, broadcast once per classification rather than per
+// word: the box test's lo and hi - lo bytes, and the filter form in x (SimdForm::h, k, hIn,
+// hOut). The row loop then reads them as memory operands; with them as broadcasts in the loop,
+// GCC re-broadcast most of them for every word.
+struct alignas(32) Avx2Form {
+    __m256i lo[3], range[3];
+    __m256 h00, h01, h02, k0, h11, h12, k1, h22, k2, hIn, hOut;
+    const SimdForm* form;  // the exact form, for the voxels the filter cannot decide
+};
+
+__attribute__((target(CRYOATLAS_AVX2))) std::vector<Avx2Form> avx2Forms(
+    const std::vector<SimdForm>& forms) {
+    std::vector<Avx2Form> out(forms.size());
+    for (size_t i = 0; i < forms.size(); ++i) {
+        const SimdForm& f = forms[i];
+        Avx2Form& a = out[i];
+        for (int ch = 0; ch < 3; ++ch) {
+            a.lo[ch] = _mm256_set1_epi8(char(f.lo[ch]));
+            a.range[ch] = _mm256_set1_epi8(char(f.hi[ch] - f.lo[ch]));
+        }
+        a.h00 = _mm256_set1_ps(f.h00);
+        a.h01 = _mm256_set1_ps(f.h01);
+        a.h02 = _mm256_set1_ps(f.h02);
+        a.k0 = _mm256_set1_ps(f.k0);
+        a.h11 = _mm256_set1_ps(f.h11);
+        a.h12 = _mm256_set1_ps(f.h12);
+        a.k1 = _mm256_set1_ps(f.k1);
+        a.h22 = _mm256_set1_ps(f.h22);
+        a.k2 = _mm256_set1_ps(f.k2);
+        a.hIn = _mm256_set1_ps(f.hIn);
+        a.hOut = _mm256_set1_ps(f.hOut);
+        a.form = &f;
+    }
+    return out;
+}
+
+// The filter form in x, Horner as for u.
+__attribute__((target(CRYOATLAS_AVX2), always_inline)) inline __m256 polyFloatAvx2(
+    const Avx2Form& f, __m256 x0, __m256 x1, __m256 x2) {
+    const __m256 t0 =
+        _mm256_fmadd_ps(f.h00, x0, _mm256_fmadd_ps(f.h01, x1, _mm256_fmadd_ps(f.h02, x2, f.k0)));
+    const __m256 t1 = _mm256_fmadd_ps(f.h11, x1, _mm256_fmadd_ps(f.h12, x2, f.k1));
+    const __m256 t2 = _mm256_fmadd_ps(f.h22, x2, f.k2);
+    return _mm256_fmadd_ps(x0, t0, _mm256_fmadd_ps(x1, t1, _mm256_mul_ps(x2, t2)));
 }
 
 __attribute__((target(CRYOATLAS_AVX2))) inline __m256d polyAvx2(const SimdForm& f, __m256d u0,
@@ -412,11 +526,34 @@ __attribute__((target(CRYOATLAS_AVX2))) inline __m256d polyAvx2(const SimdForm& 
     return _mm256_fmadd_pd(u0, t0, _mm256_fmadd_pd(u1, t1, _mm256_mul_pd(u2, t2)));
 }
 
-// 8 plane bytes minus the origin, as int32.
-__attribute__((target(CRYOATLAS_AVX2))) inline __m256i load8Avx2(const uint8_t* p, __m256i o) {
-    int64_t raw;
-    std::memcpy(&raw, p, 8);
-    return _mm256_sub_epi32(_mm256_cvtepu8_epi32(_mm_cvtsi64_si128(raw)), o);
+// Byte shuffles that take channel ch of 8 voxels, as int32, from one unaligned 32-byte load
+// that starts 4 bytes before them: lane 0 then holds voxels 0-3 at bytes 4-15 and lane 1
+// voxels 4-7 at bytes 0-11, so no lane-crossing shuffle is needed and the lanes are in voxel
+// order.
+struct Gather8 {
+    int8_t m[3][32];
+};
+constexpr Gather8 makeGather8() {
+    Gather8 g{};
+    for (int ch = 0; ch < 3; ++ch)
+        for (int lane = 0; lane < 2; ++lane)
+            for (int j = 0; j < 4; ++j)
+                for (int k = 0; k < 4; ++k)
+                    g.m[ch][16 * lane + 4 * j + k] =
+                        k == 0 ? int8_t((lane ? 0 : 4) + 3 * j + ch) : int8_t(-128);
+    return g;
+}
+alignas(32) constexpr Gather8 kGather8 = makeGather8();
+
+// Voxels 8 g .. 8 g + 7 of a word, as int32 per channel (reads bytes 24 g - 4 .. 24 g + 27: the
+// word's slack, see kWordSlack).
+__attribute__((target(CRYOATLAS_AVX2), always_inline)) inline void load8Avx2(const uint8_t* p,
+                                                                             int g,
+                                                                             __m256i x[3]) {
+    const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 24 * g - 4));
+    for (int ch = 0; ch < 3; ++ch)
+        x[ch] = _mm256_shuffle_epi8(
+            v, _mm256_load_si256(reinterpret_cast<const __m256i*>(kGather8.m[ch])));
 }
 
 // The exact form on 8 voxels (the filter's fallback).
@@ -433,71 +570,102 @@ __attribute__((target(CRYOATLAS_AVX2), noinline)) uint32_t exact8Avx2(const Simd
            uint32_t(_mm256_movemask_pd(_mm256_cmp_pd(ph, t, _CMP_LE_OQ))) << 4;
 }
 
+// Two unaligned 16-byte loads as the low and high lanes of one vector.
+__attribute__((target(CRYOATLAS_AVX2), always_inline)) inline __m256i loadLanesAvx2(
+    const uint8_t* lo, const uint8_t* hi) {
+    return _mm256_inserti128_si256(
+        _mm256_castsi128_si256(_mm_loadu_si128(reinterpret_cast<const __m128i*>(lo))),
+        _mm_loadu_si128(reinterpret_cast<const __m128i*>(hi)), 1);
+}
+
+// The channel planes of 32 voxels (96 bytes at p), in registers: lane 0 holds voxels 0-15,
+// lane 1 voxels 16-31 (see Deinterleave).
+__attribute__((target(CRYOATLAS_AVX2), always_inline)) inline void planes32Avx2(const uint8_t* p,
+                                                                                __m256i plane[3]) {
+    const __m256i a = loadLanesAvx2(p, p + 48), b = loadLanesAvx2(p + 16, p + 64),
+                  c = loadLanesAvx2(p + 32, p + 80);
+    for (int ch = 0; ch < 3; ++ch) {
+        const __m256i fromB =
+            _mm256_load_si256(reinterpret_cast<const __m256i*>(kDeinterleave.fromB[ch]));
+        const __m256i fromC =
+            _mm256_load_si256(reinterpret_cast<const __m256i*>(kDeinterleave.fromC[ch]));
+        const __m256i order =
+            _mm256_load_si256(reinterpret_cast<const __m256i*>(kDeinterleave.order[ch]));
+        plane[ch] = _mm256_shuffle_epi8(
+            _mm256_blendv_epi8(_mm256_blendv_epi8(a, b, fromB), c, fromC), order);
+    }
+}
+
 // N > 0: exactly N forms, known at compile time, so that the row loop keeps their constants in
-// registers; N = 0: `count` forms.
+// registers; N = 0: `count` forms. The box test runs on the channel planes of the word (kept in
+// registers); the float filter reads its voxels straight from the interleaved bytes, 16 at a
+// time as two independent groups of 8 (two dependency chains in flight), and skips 16-voxel
+// runs with no voxel in the box. The voxels the filter cannot decide are redone exactly after
+// the loop (they are rare, so the loop itself has no data-dependent branch on them).
 template <int N>
 __attribute__((target(CRYOATLAS_AVX2), always_inline)) inline uint64_t blockAvx2(
-    const uint8_t* p, const SimdForm* forms, int count) {
-    alignas(32) uint8_t plane[3][64];
-    for (int q = 0; q < 4; ++q) {
-        const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 48 * q));
-        const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 48 * q + 16));
-        const __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 48 * q + 32));
-        for (int ch = 0; ch < 3; ++ch) {
-            const __m128i* m = reinterpret_cast<const __m128i*>(kShuffles.m[ch]);
-            const __m128i v = _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(a, _mm_load_si128(m)),
-                                                        _mm_shuffle_epi8(b, _mm_load_si128(m + 1))),
-                                           _mm_shuffle_epi8(c, _mm_load_si128(m + 2)));
-            _mm_store_si128(reinterpret_cast<__m128i*>(plane[ch] + 16 * q), v);
-        }
-    }
+    const uint8_t* p, const Avx2Form* forms, int count) {
+    __m256i plane[2][3];
+    planes32Avx2(p, plane[0]);
+    planes32Avx2(p + 96, plane[1]);
     uint64_t bits = 0;
     for (int i = 0; i < (N > 0 ? N : count); ++i) {
-        const SimdForm& f = forms[i];
+        const Avx2Form& f = forms[i];
+        // v in [lo, hi] iff (v - lo) mod 256 <= hi - lo: one wrapping and one saturating
+        // subtract per channel.
         uint64_t inBox = 0;
         for (int h = 0; h < 2; ++h) {
             __m256i out = _mm256_setzero_si256();
-            for (int ch = 0; ch < 3; ++ch) {
-                const __m256i v =
-                    _mm256_load_si256(reinterpret_cast<const __m256i*>(plane[ch] + 32 * h));
-                out = _mm256_or_si256(out, _mm256_subs_epu8(_mm256_set1_epi8(char(f.lo[ch])), v));
-                out = _mm256_or_si256(out, _mm256_subs_epu8(v, _mm256_set1_epi8(char(f.hi[ch]))));
-            }
-            const uint32_t m =
-                uint32_t(_mm256_movemask_epi8(_mm256_cmpeq_epi8(out, _mm256_setzero_si256())));
-            inBox |= uint64_t(m) << (32 * h);
+            for (int ch = 0; ch < 3; ++ch)
+                out = _mm256_or_si256(
+                    out, _mm256_subs_epu8(_mm256_sub_epi8(plane[h][ch], f.lo[ch]), f.range[ch]));
+            inBox |= uint64_t(uint32_t(_mm256_movemask_epi8(
+                         _mm256_cmpeq_epi8(out, _mm256_setzero_si256()))))
+                     << (32 * h);
         }
         inBox &= ~bits;  // voxels already inside an earlier ellipsoid need no evaluation
         if (!inBox) continue;
-        const __m256i o0 = _mm256_set1_epi32(f.o[0]), o1 = _mm256_set1_epi32(f.o[1]),
-                      o2 = _mm256_set1_epi32(f.o[2]);
-        const __m256 tIn = _mm256_set1_ps(f.tIn), tOut = _mm256_set1_ps(f.tOut);
-        uint64_t inside = 0;
-        for (int g = 0; g < 8; ++g) {
-            const uint32_t box8 = uint32_t(inBox >> (8 * g)) & 0xff;
-            if (!box8) continue;
-            const __m256i r = load8Avx2(plane[0] + 8 * g, o0);
-            const __m256i gg = load8Avx2(plane[1] + 8 * g, o1);
-            const __m256i bb = load8Avx2(plane[2] + 8 * g, o2);
-            const __m256 pf = polyFloatAvx2(f, _mm256_cvtepi32_ps(r), _mm256_cvtepi32_ps(gg),
-                                            _mm256_cvtepi32_ps(bb));
-            uint32_t in8 = uint32_t(_mm256_movemask_ps(_mm256_cmp_ps(pf, tIn, _CMP_LE_OQ)));
-            const uint32_t maybe8 =
-                uint32_t(_mm256_movemask_ps(_mm256_cmp_ps(pf, tOut, _CMP_LE_OQ)));
-            const uint32_t unsure = maybe8 & ~in8 & box8;
-            if (unsure) in8 = (in8 & ~unsure) | (exact8Avx2(f, r, gg, bb) & unsure);
-            inside |= uint64_t(in8) << (8 * g);
+        uint64_t in = 0, maybe = 0;
+        for (int g = 0; g < 8; g += 2) {
+            if (!((inBox >> (8 * g)) & 0xffff)) continue;
+            __m256i x[2][3];
+            __m256 pf[2];
+            for (int k = 0; k < 2; ++k) load8Avx2(p, g + k, x[k]);
+            for (int k = 0; k < 2; ++k)
+                pf[k] = polyFloatAvx2(f, _mm256_cvtepi32_ps(x[k][0]), _mm256_cvtepi32_ps(x[k][1]),
+                                      _mm256_cvtepi32_ps(x[k][2]));
+            for (int k = 0; k < 2; ++k) {
+                in |= uint64_t(uint32_t(_mm256_movemask_ps(_mm256_cmp_ps(pf[k], f.hIn, _CMP_LE_OQ))))
+                      << (8 * (g + k));
+                maybe |= uint64_t(uint32_t(
+                             _mm256_movemask_ps(_mm256_cmp_ps(pf[k], f.hOut, _CMP_LE_OQ))))
+                         << (8 * (g + k));
+            }
         }
-        bits |= inside & inBox;
+        for (uint64_t unsure = maybe & ~in & inBox; unsure;) {
+            const int g = std::countr_zero(unsure) / 8;
+            const uint64_t m = (uint64_t(0xff) << (8 * g)) & unsure;
+            const SimdForm& e = *f.form;
+            __m256i x[3];
+            load8Avx2(p, g, x);
+            const uint32_t exact =
+                exact8Avx2(e, _mm256_sub_epi32(x[0], _mm256_set1_epi32(e.o[0])),
+                           _mm256_sub_epi32(x[1], _mm256_set1_epi32(e.o[1])),
+                           _mm256_sub_epi32(x[2], _mm256_set1_epi32(e.o[2])));
+            in = (in & ~m) | ((uint64_t(exact) << (8 * g)) & m);
+            unsure &= ~m;
+        }
+        bits |= in & inBox;
     }
     return bits;
 }
 
-// The block as a functor whose call carries the kernel's target, so that driveRows, inlined
-// into rowsAvx2, inlines the block too.
+// The block as a functor whose call carries the kernel's target; rowsAvx2 is flattened so that
+// driveRows and the block are inlined into it (without flatten GCC kept the block an
+// out-of-line call per word, reloading every constant).
 template <int N>
 struct Avx2Block {
-    const SimdForm* forms;
+    const Avx2Form* forms;
     int count;
     __attribute__((target(CRYOATLAS_AVX2))) uint64_t operator()(const uint8_t* p) const {
         return blockAvx2<N>(p, forms, count);
@@ -505,8 +673,9 @@ struct Avx2Block {
 };
 
 template <int N>
-__attribute__((target(CRYOATLAS_AVX2))) void rowsAvx2(const RowJob& job, int64_t rb, int64_t re,
-                                                      const std::vector<SimdForm>& forms) {
+__attribute__((target(CRYOATLAS_AVX2), flatten)) void rowsAvx2(const RowJob& job, int64_t rb,
+                                                               int64_t re,
+                                                               const std::vector<Avx2Form>& forms) {
     driveRows(job, rb, re, Avx2Block<N>{forms.data(), int(forms.size())});
 }
 
@@ -654,13 +823,14 @@ Mask classifyDirect(const Volume<Rgb8>& volume, const EllipsoidSet& set, DirectK
 #ifdef CRYOATLAS_X86_KERNELS
         case DirectKernel::Avx2: {
             const auto simd = simdForms(forms);
+            const auto avx2 = avx2Forms(simd);
             return runRows(volume, region, threaded, [&](const RowJob& j, int64_t b, int64_t e) {
-                if (simd.size() == 1)
-                    rowsAvx2<1>(j, b, e, simd);
-                else if (simd.size() == 2)
-                    rowsAvx2<2>(j, b, e, simd);
+                if (avx2.size() == 1)
+                    rowsAvx2<1>(j, b, e, avx2);
+                else if (avx2.size() == 2)
+                    rowsAvx2<2>(j, b, e, avx2);
                 else
-                    rowsAvx2<0>(j, b, e, simd);
+                    rowsAvx2<0>(j, b, e, avx2);
             });
         }
         case DirectKernel::Avx512: {

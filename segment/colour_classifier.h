@@ -9,14 +9,21 @@
 //    minimum). Building is threaded over b planes. Lookup costs one dependent load per voxel,
 //    whatever the number of ellipsoids.
 //  - Direct: per 64-voxel word, the RGB bytes are deinterleaved into planes; per ellipsoid, a
-//    byte compare against its box rejects whole words or groups of 8 (AVX2) or 16 (AVX-512)
-//    voxels. The rest evaluate the form in float as a filter with a proven error bound; the few
-//    voxels within that bound of the boundary (about 2e-5 of those evaluated on the phantom)
-//    are decided by the form in double, which is exact because every coefficient and partial
-//    sum is an integer below 2^52 (so FMA and any order give the same answer). The kernel is
-//    chosen at run time (AVX-512 with VBMI, AVX2 with FMA, or portable int64); sets of one or
-//    two ellipsoids get loops that keep their constants in registers, and rows are prefetched
-//    4 KiB ahead. It reads the volume once, so it is bounded by memory bandwidth.
+//    byte compare against its box rejects whole words or runs of 16 voxels. The rest evaluate
+//    the form in float as a filter with a proven error bound; the few voxels within that bound
+//    of the boundary (about 2e-5 to 6e-4 of those evaluated on the phantom) are decided by the
+//    form in double, which is exact because every coefficient and partial sum is an integer
+//    below 2^52 (so FMA and any order give the same answer). The kernel is chosen at run time
+//    (AVX-512 with VBMI, AVX2 with FMA, or portable int64); sets of one or two ellipsoids get
+//    loops that keep their constants in registers, and every cache line is prefetched 2 KiB
+//    ahead. The AVX2 kernel keeps the planes in registers (byte blends and one shuffle per
+//    channel), reads the filter's 8 voxels straight from the interleaved bytes (one 32-byte
+//    load, in-lane shuffles), evaluates the form in x rather than x - o, and works on two
+//    groups of 8 at once; profiling showed the former store-and-reload of the planes, the
+//    per-voxel origin subtraction and constants re-broadcast per word costing more than the
+//    arithmetic. The mask is allocated without a zero fill and every word is written in the
+//    threaded loop, so neither the fill nor a fresh mask's page faults run on one thread. It
+//    reads the volume once, so it is bounded by memory bandwidth.
 //
 // Auto picks by measured cost (bench/classify: 512x512x250 phantom and the real VHF slice
 // stacked to 2048x1216x26, 2 threads, Xeon with AVX-512, 20 GB/s read bandwidth = 6.6 Gvoxel/s

@@ -1,18 +1,29 @@
 #include "atlas/core/mask.h"
 
+#include <algorithm>
+
 #include "atlas/core/error.h"
 #include "atlas/core/hash.h"
 
 namespace cryoatlas {
 
-Mask::Mask(const Dims& dims, const Geometry& geometry) : mDims(dims), mGeometry(geometry) {
+Mask::Mask(const Dims& dims, const Geometry& geometry, NoFill)
+    : mDims(dims), mGeometry(geometry) {
     for (int64_t v : dims)
         if (v < 0) throw UsageError("mask dimensions " + formatDims(dims) + " are negative");
     if (voxelCount(dims) > (int64_t(1) << 40) || (dims[0] && dims[1] && dims[2] &&
                                                    voxelCount(dims) / dims[0] / dims[1] != dims[2]))
         throw UsageError("mask dimensions " + formatDims(dims) + " are too large");
     mWordsPerRow = (dims[0] + 63) / 64;
-    mWords.assign(size_t(mWordsPerRow * dims[1] * dims[2]), 0);
+    mWords.resize(size_t(mWordsPerRow * dims[1] * dims[2]));  // default-initialised: unwritten
+}
+
+Mask::Mask(const Dims& dims, const Geometry& geometry) : Mask(dims, geometry, NoFill{}) {
+    std::fill(mWords.begin(), mWords.end(), uint64_t(0));
+}
+
+Mask Mask::uninitialised(const Dims& dims, const Geometry& geometry) {
+    return Mask(dims, geometry, NoFill{});
 }
 
 int64_t Mask::count() const {

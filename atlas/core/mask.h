@@ -3,11 +3,17 @@
 // Padding bits past dims.x are always zero, so whole-word operations (and, or, shifts for
 // morphology, popcount) need no edge cases, and equality and hashing are plain word comparisons.
 // Segment produces masks, store keeps them and render reads them, so the type lives in core.
+// Mask::uninitialised skips the zero fill for producers that write every word themselves (in
+// their own threaded loop): on a large mask the fill is a single-threaded pass over the words,
+// and on fresh memory it also takes every first-touch page fault on one thread.
 #pragma once
 
 #include <bit>
 #include <cstdint>
+#include <memory>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "atlas/core/geometry.h"
@@ -20,6 +26,9 @@ public:
     Mask() = default;
     /// An all-false mask. Throws UsageError on negative or overflowing dims.
     explicit Mask(const Dims& dims, const Geometry& geometry = {});
+    /// A mask of `dims` whose words are allocated but not written: the caller must write every
+    /// word (padding bits zero) before anything else reads the mask. Throws as the constructor.
+    static Mask uninitialised(const Dims& dims, const Geometry& geometry = {});
 
     const Dims& dims() const { return mDims; }
     int64_t dim(int axis) const { return mDims[axis]; }
@@ -67,10 +76,33 @@ public:
     Volume<uint8_t> toBytes() const;
 
 private:
+    // std::allocator, except that value-less construction default-initialises, so that resizing
+    // the word vector leaves the words unwritten instead of zeroing them.
+    template <typename T>
+    struct WordAllocator : std::allocator<T> {
+        template <typename U>
+        struct rebind {
+            using other = WordAllocator<U>;
+        };
+        WordAllocator() = default;
+        template <typename U>
+        WordAllocator(const WordAllocator<U>&) noexcept {}
+        template <typename U>
+        void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+            ::new (static_cast<void*>(p)) U;
+        }
+        template <typename U, typename... Args>
+        void construct(U* p, Args&&... args) {
+            ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+        }
+    };
+    struct NoFill {};
+    Mask(const Dims& dims, const Geometry& geometry, NoFill);
+
     Dims mDims{0, 0, 0};
     int64_t mWordsPerRow = 0;
     Geometry mGeometry;
-    std::vector<uint64_t> mWords;
+    std::vector<uint64_t, WordAllocator<uint64_t>> mWords;
 };
 
 /// How `after` differs from `before` (same dims): voxels set only in after, only in before, and

@@ -3,6 +3,7 @@
 // voxel counts for spheres; regions, threads, empty sets and borders.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -152,6 +153,49 @@ TEST(Classify, EveryTripleOfTheCubeAsAVolume) {
         for (auto k : detail::supportedDirectKernels())
             EXPECT_TRUE(detail::classifyDirect(v, set, k).sameBits(table))
                 << detail::directKernelName(k) << ", set of " << set.size();
+    }
+}
+
+TEST(Classify, SmallEllipsoidsFarFromBlackAreExactOnTheWholeCube) {
+    // The AVX2 filter evaluates the form in x rather than x - origin, so its error bound grows
+    // with |x|: small and thin ellipsoids near (255, 255, 255), whose form spans a tiny range
+    // against large x terms, leave the most voxels to the exact form. Direct must still equal
+    // the table on all 2^24 colours.
+    Volume<Rgb8> v({256, 256, 256});
+    for (int b = 0; b < 256; ++b)
+        for (int g = 0; g < 256; ++g)
+            for (int r = 0; r < 256; ++r) v(r, g, b) = Rgb8{uint8_t(r), uint8_t(g), uint8_t(b)};
+    const std::vector<EllipsoidSet> sets = {
+        {{sphere({250.5, 250.25, 249.75}, 1.3)}},
+        {{sphere({254, 254, 254}, 2), sphere({253.5, 128.5, 255}, 4)}},
+        {{Ellipsoid({240.3, 230.7, 250.1}, rotation(0.7, -0.3, 0.4), {40, 1.0 / 12, 1.0 / 12}, 2.0),
+          Ellipsoid({200.2, 250.9, 245.6}, rotation(-1.2, 0.5, 2.0), {300, 2, 0.5}, 1.5)}},
+    };
+    for (const EllipsoidSet& set : sets) {
+        const Mask table = classify(v, set, ClassifyMethod::Table);
+        EXPECT_GT(table.count(), 0);
+        for (auto k : detail::supportedDirectKernels())
+            EXPECT_TRUE(detail::classifyDirect(v, set, k).sameBits(table))
+                << detail::directKernelName(k) << ", set of " << set.size();
+    }
+}
+
+TEST(Classify, EveryWordIsWrittenOnRecycledMemory) {
+    // Masks are allocated without a zero fill: a mask freed with every bit set, whose memory the
+    // next allocation of the same size most likely reuses, must not leak into a region's result.
+    const EllipsoidSet set = testSets()[1];
+    const Volume<Rgb8> v = randomVolume({150, 20, 6}, set, 7);
+    for (const VoxelBox& box : {VoxelBox{{3, 2, 1}, {130, 17, 5}}, VoxelBox{{64, 0, 0}, {128, 20, 6}},
+                                VoxelBox{{0, 0, 0}, {150, 20, 6}}}) {
+        for (auto method : {ClassifyMethod::Direct, ClassifyMethod::Table}) {
+            {
+                Mask dirty(v.dims());
+                std::fill(dirty.words(), dirty.words() + dirty.wordCount(), ~uint64_t(0));
+            }
+            const Mask m = classify(v, set, method, box);
+            EXPECT_TRUE(m.sameBits(reference(v, set, box))) << classifyMethodName(method);
+            EXPECT_TRUE(paddingClear(m));
+        }
     }
 }
 
