@@ -102,11 +102,14 @@ Atlas Atlas::create(const fs::path& dir) {
     return atlas;
 }
 
-Atlas Atlas::openReadOnly(const fs::path& dir) { return open(dir, true); }
+Atlas Atlas::openReadOnly(const fs::path& dir) { return open(dir, OpenMode::ReadOnly); }
 
-Atlas Atlas::open(const fs::path& dir) { return open(dir, false); }
+Atlas Atlas::openForReading(const fs::path& dir) { return open(dir, OpenMode::ReadOnlyAfterMigrating); }
 
-Atlas Atlas::open(const fs::path& dir, bool readOnly) {
+Atlas Atlas::open(const fs::path& dir) { return open(dir, OpenMode::ReadWrite); }
+
+Atlas Atlas::open(const fs::path& dir, OpenMode mode) {
+    const bool readOnly = mode != OpenMode::ReadWrite;
     if (!fs::is_regular_file(dir / kCatalogFile) || !fs::is_directory(dir / kObjectsDir))
         throw NotFoundError(dir.string() + " is not an atlas (no atlas.db and objects/); create "
                             "one with 'cryoatlas init " + dir.string() + "'");
@@ -125,6 +128,10 @@ Atlas Atlas::open(const fs::path& dir, bool readOnly) {
                                 std::to_string(v) + "; this build knows versions 1.." +
                                 std::to_string(schema::kCatalogVersion));
     if (v < schema::kCatalogVersion) {
+        if (mode == OpenMode::ReadOnlyAfterMigrating) {
+            open(dir, OpenMode::ReadWrite);  // migrates, under the catalog's write lock
+            return open(dir, OpenMode::ReadOnly);
+        }
         if (readOnly)
             throw UsageError("atlas " + dir.string() + " has catalog schema version " +
                              std::to_string(v) + " and needs migrating to version " +

@@ -66,6 +66,9 @@ public:
     /// journal change), so reads work on a full disk and never wait for a writer; every write
     /// method throws. UsageError when the catalog needs a migration first.
     static Atlas openReadOnly(const std::filesystem::path& dir);
+    /// What commands that only read use: openReadOnly, except that a catalog of an older schema
+    /// version is first migrated by a read-write open (logged, as any open did before).
+    static Atlas openForReading(const std::filesystem::path& dir);
     bool readOnly() const;
 
     Atlas(Atlas&&) noexcept;
@@ -140,7 +143,8 @@ public:
     GcReport gc();
 
 private:
-    static Atlas open(const std::filesystem::path& dir, bool readOnly);
+    enum class OpenMode { ReadWrite, ReadOnly, ReadOnlyAfterMigrating };
+    static Atlas open(const std::filesystem::path& dir, OpenMode mode);
     Atlas(std::filesystem::path dir, std::unique_ptr<Database> db);
     int64_t appendEvent(const std::string& kind, const std::string& subject,
                         const nlohmann::json& payload);

@@ -2,19 +2,72 @@
 
 #include <sqlite3.h>
 
+#include <cerrno>
+#include <cstdio>
+
 #include "atlas/core/error.h"
 
 namespace cryoatlas::store {
 
+namespace {
+
+/// `file` as an SQLite URI that opens it immutable (no locks, no -wal or -shm).
+std::string immutableUri(const std::filesystem::path& file) {
+    std::string uri = "file:";
+    for (const char c : file.string()) {
+        if (c == '%' || c == '?' || c == '#') {
+            char hex[4];
+            std::snprintf(hex, sizeof hex, "%%%02X", unsigned(static_cast<unsigned char>(c)));
+            uri += hex;
+        } else {
+            uri += c;
+        }
+    }
+    return uri + "?immutable=1";
+}
+
+/// True when the catalog's write-ahead log is absent or empty: the main file then holds every
+/// committed transaction and no checkpoint can be writing to it.
+bool walIsEmpty(const std::filesystem::path& file) {
+    std::error_code ec;
+    const auto wal = std::filesystem::path(file.string() + "-wal");
+    return !std::filesystem::exists(wal, ec) || std::filesystem::file_size(wal, ec) == 0;
+}
+
+bool isIoFailure(int code) {
+    const int primary = code & 0xff;
+    return primary == SQLITE_IOERR || primary == SQLITE_FULL || primary == SQLITE_CANTOPEN ||
+           primary == SQLITE_READONLY;
+}
+
+}  // namespace
+
 Database::Database(const std::filesystem::path& file, Mode mode)
     : mFile(file), mReadOnly(mode == Mode::ReadOnly) {
+    open(mode, false);
+    // A reader of a WAL catalog still writes SQLite's shared-memory index (the -shm file), which
+    // fails on a full disk ("disk I/O error"). When nothing is in the log, the main file alone is
+    // the whole catalog, and an immutable open reads it without touching anything else.
+    if (mReadOnly) {
+        const int rc = sqlite3_exec(mDb, "SELECT count(*) FROM sqlite_master;", nullptr, nullptr, nullptr);
+        if (rc != SQLITE_OK && isIoFailure(sqlite3_extended_errcode(mDb)) && walIsEmpty(file)) {
+            sqlite3_close(mDb);
+            mDb = nullptr;
+            open(mode, true);
+        }
+    }
+}
+
+void Database::open(Mode mode, bool immutable) {
     const int flags = (mReadOnly ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE) |
-                      (mode == Mode::Create ? SQLITE_OPEN_CREATE : 0) | SQLITE_OPEN_NOMUTEX;
-    if (sqlite3_open_v2(file.c_str(), &mDb, flags, nullptr) != SQLITE_OK) {
+                      (mode == Mode::Create ? SQLITE_OPEN_CREATE : 0) | SQLITE_OPEN_NOMUTEX |
+                      (immutable ? SQLITE_OPEN_URI : 0);
+    const std::string name = immutable ? immutableUri(mFile) : mFile.string();
+    if (sqlite3_open_v2(name.c_str(), &mDb, flags, nullptr) != SQLITE_OK) {
         const std::string msg = mDb ? sqlite3_errmsg(mDb) : "out of memory";
         sqlite3_close(mDb);
         mDb = nullptr;
-        throw IoError("cannot open atlas catalog " + file.string() + ": " + msg);
+        throw IoError("cannot open atlas catalog " + mFile.string() + ": " + msg);
     }
     sqlite3_busy_timeout(mDb, 10000);
     try {
@@ -31,8 +84,9 @@ Database::~Database() { sqlite3_close(mDb); }
 
 void Database::fail(const std::string& what) const {
     const int code = sqlite3_extended_errcode(mDb);
-    const std::string msg = "atlas catalog " + mFile.string() + ": " + what + ": " +
-                            sqlite3_errmsg(mDb);
+    std::string msg = "atlas catalog " + mFile.string() + ": " + what + ": " + sqlite3_errmsg(mDb);
+    if ((code & 0xff) == SQLITE_FULL || sqlite3_system_errno(mDb) == ENOSPC)
+        msg += " (no space left on device)";
     if (code == SQLITE_CONSTRAINT_UNIQUE || code == SQLITE_CONSTRAINT_PRIMARYKEY)
         throw ConflictError(msg);
     if (code == SQLITE_CORRUPT || code == SQLITE_NOTADB) throw VerificationError(msg);

@@ -21,7 +21,8 @@ class Database {
 public:
     enum class Mode { ReadWrite, Create, ReadOnly };
     /// Opens the file (Create: creates it; ReadOnly: never writes, not even to switch the journal
-    /// mode, so readers work on a full disk and beside a running writer); sets WAL (not
+    /// mode, so readers work beside a running writer; on a full disk, where SQLite cannot make its
+    /// shared-memory index, a catalog whose log is empty is opened immutable instead); sets WAL (not
     /// ReadOnly), foreign keys and a 10 s busy timeout.
     Database(const std::filesystem::path& file, Mode mode);
     bool readOnly() const { return mReadOnly; }
@@ -38,6 +39,7 @@ public:
 
 private:
     friend class Statement;
+    void open(Mode mode, bool immutable);
     std::filesystem::path mFile;
     sqlite3* mDb = nullptr;
     bool mReadOnly = false;

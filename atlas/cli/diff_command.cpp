@@ -46,7 +46,7 @@ void addDiffCommand(CLI::App& app, Context& ctx) {
     cmd->add_option("to", o->b, "NAME@V (the newer)")->required();
     addCommonOptions(*cmd, ctx, false);
     cmd->callback([o, &ctx] {
-        const store::Atlas atlas = store::Atlas::open(o->atlas);
+        const store::Atlas atlas = store::Atlas::openForReading(o->atlas);
         const app::VersionDiff d =
             app::diffVersions(atlas, store::parseVersionRef(o->a), store::parseVersionRef(o->b));
         const nlohmann::json& ra = d.fromRecipe;

@@ -73,7 +73,7 @@ void addExportCommand(CLI::App& app, Context& ctx) {
     addCommonOptions(*cmd, ctx, true);
     cmd->callback([o, &ctx] {
         const bool labels = app::isLabelFormat(o->format);
-        const store::Atlas atlas = store::Atlas::open(o->atlas);
+        const store::Atlas atlas = store::Atlas::openForReading(o->atlas);
         const app::ExportResult r = app::exportEntries(
             atlas, {selectionOf(o->select), o->format, o->out, o->smoothing}, ctx.execution());
         nlohmann::json doc = app::toJson(r);

@@ -13,7 +13,7 @@ void addInfoCommand(CLI::App& app, Context& ctx) {
     cmd->add_option("atlas", *dir, "atlas directory")->required();
     addCommonOptions(*cmd, ctx, false);
     cmd->callback([dir, &ctx] {
-        const store::Atlas atlas = store::Atlas::open(*dir);
+        const store::Atlas atlas = store::Atlas::openForReading(*dir);
         const auto sources = atlas.sources();
         nlohmann::json doc = {{"atlas", *dir},
                               {"schemaVersion", atlas.schemaVersion()},

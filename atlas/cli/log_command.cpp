@@ -18,7 +18,7 @@ void addLogCommand(CLI::App& app, Context& ctx) {
     cmd->add_option("name", o->name, "an entry: list its versions, newest first");
     addCommonOptions(*cmd, ctx, false);
     cmd->callback([o, &ctx] {
-        const store::Atlas atlas = store::Atlas::open(o->atlas);
+        const store::Atlas atlas = store::Atlas::openForReading(o->atlas);
         nlohmann::json doc = nlohmann::json::array();
         std::string text;
         if (!o->name.empty()) {

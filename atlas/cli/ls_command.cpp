@@ -28,7 +28,7 @@ void addLsCommand(CLI::App& app, Context& ctx) {
             if (!f.glob.empty()) throw UsageError("give the name glob once: GLOB or --glob");
             f.glob = o->positionalGlob;
         }
-        const store::Atlas atlas = store::Atlas::open(o->atlas);
+        const store::Atlas atlas = store::Atlas::openForReading(o->atlas);
         const app::Selection s = selectionOf(f, true);
         const auto found = app::resolveSelection(atlas, s, app::SelectionUse::AnyKind);
         nlohmann::json doc = {{"atlas", o->atlas}, {"entries", nlohmann::json::array()}};

@@ -45,7 +45,7 @@ void addReplayCommand(CLI::App& app, Context& ctx) {
     cmd->add_option("entries", o->refs, "NAME (all its versions) or NAME@V; default: everything");
     addCommonOptions(*cmd, ctx, true);
     cmd->callback([o, &ctx] {
-        const store::Atlas atlas = store::Atlas::open(o->atlas);
+        const store::Atlas atlas = store::Atlas::openForReading(o->atlas);
         std::vector<store::VersionRef> targets;
         for (const auto& r : o->refs) targets.push_back(store::parseVersionRef(r));
         const app::ReplaySummary s =

@@ -49,7 +49,7 @@ void run(const SampleOptions& o, Context& ctx) {
     segment::Outline outline;
     outline.plane = {segment::axisFromName(o.axis), o.z >= 0 ? o.z : o.slice};
     outline.polygon = parsePolygon(o.polygon);
-    const store::Atlas atlas = store::Atlas::open(o.atlas);
+    const store::Atlas atlas = store::Atlas::openForReading(o.atlas);
     const store::SourceRecord s = atlas.source(o.source);
     if (s.voxelType != VoxelType::Rgb8)
         throw UsageError("source '" + s.name + "' is " + std::string(voxelTypeName(s.voxelType)) +

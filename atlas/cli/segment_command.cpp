@@ -66,7 +66,7 @@ void run(const SegmentOptions& o, Context& ctx) {
     if ((o.previewZ >= 0) != !o.out.empty())
         throw UsageError("--preview-z and --out go together");
     const segment::Recipe recipe = segment::readRecipe(o.recipe);
-    const store::Atlas atlas = store::Atlas::open(o.atlas);
+    const store::Atlas atlas = store::Atlas::openForReading(o.atlas);
     app::AtlasResolver resolver(atlas);
     const AnyVolume& source = resolver.source(recipe.source);  // loading is not a recipe step
     if (o.previewZ >= dimsOf(source)[2])

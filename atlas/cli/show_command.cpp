@@ -43,7 +43,7 @@ void addShowCommand(CLI::App& app, Context& ctx) {
     cmd->add_flag("--recipe", o->recipe, "print only the recipe JSON (format 2)");
     addCommonOptions(*cmd, ctx, false);
     cmd->callback([o, &ctx] {
-        const store::Atlas atlas = store::Atlas::open(o->atlas);
+        const store::Atlas atlas = store::Atlas::openForReading(o->atlas);
         const store::VersionRecord v = atlas.version(store::parseVersionRef(o->ref));
         if (v.recipe.is_null()) {
             if (o->recipe)

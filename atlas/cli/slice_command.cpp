@@ -41,7 +41,7 @@ void addSliceCommand(CLI::App& app, Context& ctx) {
                 throw UsageError(e.what());
             }
         }
-        const store::Atlas atlas = store::Atlas::open(o->atlas);
+        const store::Atlas atlas = store::Atlas::openForReading(o->atlas);
         const store::SourceRecord s = atlas.source(o->source);
         if (o->z < 0 || o->z >= s.dims[2])
             throw UsageError("--z " + std::to_string(o->z) + " is outside [0, " +

@@ -12,7 +12,7 @@ void addVerifyCommand(CLI::App& app, Context& ctx) {
     cmd->add_option("atlas", *dir, "atlas directory")->required();
     addCommonOptions(*cmd, ctx, false);
     cmd->callback([dir, &ctx] {
-        const store::Atlas atlas = store::Atlas::open(*dir);
+        const store::Atlas atlas = store::Atlas::openForReading(*dir);
         const store::VerifyReport r = atlas.verify();
         nlohmann::json doc = {{"atlas", *dir},
                               {"ok", r.ok()},

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -488,11 +490,16 @@ void writeMaskGrid(const openvdb::MaskGrid& grid, const std::filesystem::path& f
     std::copy(uuid.begin(), uuid.end(), bytes.begin() + kUuidOffset);
     bytes = compressChunkedZstd(bytes, kZstdLevel, kZstdChunk, file.string());
 
-    std::ofstream f(file, std::ios::binary | std::ios::trunc);
-    if (!f) throw IoError(file.string() + ": cannot open the mask grid file for writing");
-    f.write(bytes.data(), std::streamsize(bytes.size()));
-    f.close();
-    if (!f) throw IoError(file.string() + ": writing the mask grid file failed");
+    // stdio rather than a stream, so that the reason (a full disk) reaches the message.
+    std::FILE* f = std::fopen(file.c_str(), "wb");
+    if (!f)
+        throw IoError(file.string() + ": cannot open the mask grid file for writing: " + std::strerror(errno));
+    const bool written = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+    const int writeErr = errno;
+    const bool closed = std::fclose(f) == 0;
+    if (!written || !closed)
+        throw IoError(file.string() + ": writing the mask grid file failed: " +
+                      std::strerror(written ? errno : writeErr));
 }
 
 openvdb::MaskGrid::Ptr readMaskGrid(const std::filesystem::path& file,

@@ -17,48 +17,13 @@
 #include "atlas/core/hash.h"
 #include "atlas/core/image_file.h"
 #include "atlas/server/server.h"
+#include "server/served.h"
 #include "support/test_support.h"
 
 namespace cryoatlas::test {
 namespace {
 
 using nlohmann::json;
-
-/// Every file of the atlas with its hash (SQLite's shared-memory index aside).
-std::map<std::string, std::string> snapshot(const fs::path& atlas) {
-    std::map<std::string, std::string> files;
-    for (const auto& e : fs::recursive_directory_iterator(atlas))
-        if (e.is_regular_file() && e.path().filename() != "atlas.db-shm")
-            files[fs::relative(e.path(), atlas).string()] = hashFile(e.path());
-    return files;
-}
-
-/// A server on the demo's atlas, for the whole suite.
-class Served {
-public:
-    explicit Served(const fs::path& atlas, server::ServerOptions o = {}) {
-        o.atlas = atlas;
-        o.port = 0;
-        mServer = std::make_unique<server::AtlasServer>(o);
-        mPort = mServer->bind();
-        mThread = std::thread([this] { mServer->serve(); });
-    }
-    ~Served() {
-        mServer->stop();
-        mThread.join();
-    }
-    httplib::Client client() const {
-        httplib::Client c("127.0.0.1", mPort);
-        c.set_read_timeout(60, 0);
-        return c;
-    }
-    int port() const { return mPort; }
-
-private:
-    std::unique_ptr<server::AtlasServer> mServer;
-    std::thread mThread;
-    int mPort = 0;
-};
 
 class ApiTest : public ::testing::Test {
 protected:
