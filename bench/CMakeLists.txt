@@ -28,3 +28,8 @@ cryoatlas_bench(slice_interpolation cryoatlas::segment)
 if(TARGET cryoatlas::itk_peer)
     cryoatlas_bench(segment_peers cryoatlas::segment OpenVDB::openvdb cryoatlas::itk_peer)
 endif()
+# The HTTP API on the real `cryoatlas serve` process over loopback: slices, previews, renders,
+# jobs and a bounded load test, each beside its goal.
+cryoatlas_bench(server cryoatlas::app PkgConfig::HTTPLIB)
+target_compile_definitions(bench_server PRIVATE CRYOATLAS_BINARY="$<TARGET_FILE:cryoatlas>")
+add_dependencies(bench_server cryoatlas)

@@ -104,6 +104,8 @@ void writeLabelFile(const LabelLayers& labels, LabelFormat format, const fs::pat
         case LabelFormat::Nifti:
             writeNiftiLabels(labels.layers.front(), path);
             return;
+        case LabelFormat::MetaImage:
+            break;  // refused above
     }
 }
 

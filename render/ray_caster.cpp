@@ -576,7 +576,7 @@ void validateQuality(const Quality& q, const ImageSpec& image) {
 
 Context makeContext(const Scene& scene, const std::vector<RenderEntry>& entries) {
     validateQuality(scene.quality, scene.image);
-    Context ctx{scene, entries, {}};
+    Context ctx{scene, entries, {}, glm::dvec3(0.0), glm::dvec3(0.0), {}};
     for (const RenderEntry& e : entries) {
         if (!e.mask) throw UsageError("entry '" + e.name + "' has no mask");
         if (e.surface == SurfaceSource::Ellipsoids && (e.ellipsoids.empty() || !e.surfaceField))
@@ -648,9 +648,11 @@ RenderResult renderScene(const Scene& scene, const std::vector<RenderEntry>& ent
         std::vector<Hit> fronts;
         Scratch scratch;
         for (int y = y0; y < y1; ++y) {
-            if (progress) progress->checkCancelled();
             Counters& n = rowCounters[size_t(y)];
             for (int x = 0; x < w; ++x) {
+                // Every 16 pixels: a superseded frame stops within milliseconds even when a row
+                // of many rays per pixel takes tens of them.
+                if (progress && x % 16 == 0) progress->checkCancelled();
                 glm::dvec3 sum(0.0);
                 fronts.clear();
                 for (int sy = 0; sy < side; ++sy)

@@ -234,6 +234,14 @@ PreviewResult previewRecipe(const Recipe& recipe, RecipeResolver& resolver,
             const size_t a = size_t(p.axis);
             w.begin[a] = std::max<int64_t>(0, p.index - total[a] - 1);
             w.end[a] = std::min<int64_t>(d[a], p.index + total[a] + 2);
+            // The mask is empty outside the support (a region's box, grown by the steps after
+            // it), so across the slice the slab needs only the support and the halos around it.
+            if (!support.full)
+                for (size_t b = 0; b < 3; ++b) {
+                    if (b == a) continue;
+                    w.begin[b] = std::clamp<int64_t>(support.box.begin[b] - total[b] - 1, 0, d[b]);
+                    w.end[b] = std::clamp<int64_t>(support.box.end[b] + total[b] + 1, w.begin[b], d[b]);
+                }
             const RecipeResult r = runOn(w);
             out.windows.push_back(w);
             out.slices.push_back({p, sliceOfWindow(r.mask, w, p, d)});

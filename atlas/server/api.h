@@ -31,7 +31,10 @@ struct ServerOptions {
     std::string token;                  ///< empty: none
     size_t maxBodyBytes = 16u << 20;
     int threads = 0;                    ///< per request's parallel work; 0 = all cores
-    int httpThreads = 8;
+    /// Threads answering connections: each open (keep-alive) connection holds one while it waits,
+    /// so this bounds the clients served at once; the CPU work of a request runs in its TBB arena,
+    /// which shares the cores with every other request.
+    int httpThreads = 64;
 };
 
 class Api {

@@ -8,6 +8,7 @@
 
 #include <exception>
 #include <string>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -15,6 +16,8 @@ namespace cryoatlas::server {
 
 /// An error the server itself raises: a status and a message (and a field).
 struct HttpError {
+    HttpError(int status, std::string message, std::string field = {})
+        : status(status), message(std::move(message)), field(std::move(field)) {}
     int status = 400;
     std::string message;
     std::string field;

@@ -156,7 +156,7 @@ void addJobRoutes(Api& api) {
                     sink.done();
                     return true;
                 }
-                const nlohmann::json d = jobs.waitForChange(id, *seen, std::chrono::milliseconds(250));
+                const nlohmann::json d = jobs.waitForChange(id, *seen, std::chrono::milliseconds(200));
                 if (d.is_null()) return false;
                 const bool end = terminal(d);
                 const std::string event = end ? d["state"].get<std::string>() : "progress";

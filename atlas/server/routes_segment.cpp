@@ -3,6 +3,7 @@
 // data), and a recipe previewed up to a step on the visible slices only, as mask overlays.
 #include <httplib.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "atlas/app/atlas_resolver.h"
@@ -25,15 +26,32 @@ std::vector<segment::Outline> outlinesOf(const nlohmann::json& list) {
     return out;
 }
 
-/// A slice mask as an 8-bit PNG, 255 where set.
-std::string maskPng(const Mask& slice) {
-    const int w = int(slice.dim(0)), h = int(slice.dim(1));
-    std::vector<uint8_t> px(size_t(w) * size_t(h), 0);
-    for (int v = 0; v < h; ++v)
-        for (int u = 0; u < w; ++u)
-            if (slice.get(u, v, 0)) px[size_t(v) * size_t(w) + size_t(u)] = 255;
-    const auto bytes = encodeImage("png", w, h, 1, px.data(), 1);
-    return base64(bytes.data(), bytes.size());
+/// A slice mask as an 8-bit PNG (255 inside) of the box around its set pixels only (most of a
+/// large slice is empty, and encoding is the costly part): {"box": [u0, v0, u1, v1] half-open,
+/// "png"}; an empty slice has an empty box and no PNG.
+nlohmann::json maskOverlay(const Mask& slice) {
+    const int64_t w = slice.dim(0), h = slice.dim(1);
+    const Volume<uint8_t> bytes = slice.toBytes();
+    const uint8_t* p = bytes.data();
+    int64_t u0 = w, v0 = h, u1 = 0, v1 = 0;
+    for (int64_t v = 0; v < h; ++v) {
+        const uint8_t* row = p + v * w;
+        const uint8_t* first = std::find(row, row + w, uint8_t(1));
+        if (first == row + w) continue;
+        int64_t last = w - 1;
+        while (row[last] == 0) --last;
+        u0 = std::min(u0, int64_t(first - row));
+        u1 = std::max(u1, last + 1);
+        v0 = std::min(v0, v);
+        v1 = v + 1;
+    }
+    if (u1 <= u0) return {{"box", {0, 0, 0, 0}}};
+    const int64_t bw = u1 - u0, bh = v1 - v0;
+    std::vector<uint8_t> px(size_t(bw * bh));
+    for (int64_t v = 0; v < bh; ++v)
+        for (int64_t u = 0; u < bw; ++u) px[size_t(v * bw + u)] = p[(v + v0) * w + u + u0] ? 255 : 0;
+    const auto png = encodeImage("png", int(bw), int(bh), 1, px.data(), 1);
+    return {{"box", {u0, v0, u1, v1}}, {"png", base64(png.data(), png.size())}};
 }
 
 }  // namespace
@@ -86,7 +104,7 @@ void addSegmentRoutes(Api& api) {
                               {"width", s.slice.dim(0)},
                               {"height", s.slice.dim(1)},
                               {"voxels", s.slice.count()},
-                              {"png", maskPng(s.slice)}});
+                              {"overlay", maskOverlay(s.slice)}});
         nlohmann::json fits = nlohmann::json::array();
         for (const auto& f : r.fits) {
             nlohmann::json classes = nlohmann::json::array();

@@ -1,11 +1,18 @@
 #include "atlas/server/server.h"
 
+#include <chrono>
+#include <cstdio>
+
 #include <httplib.h>
 
 #include "atlas/core/error.h"
 #include "atlas/server/api_error.h"
 
 namespace cryoatlas::server {
+
+namespace {
+thread_local std::chrono::steady_clock::time_point requestStart;
+}  // namespace
 
 bool isLoopback(const std::string& a) {
     return a == "localhost" || a == "::1" || a.rfind("127.", 0) == 0;
@@ -26,10 +33,15 @@ AtlasServer::AtlasServer(ServerOptions options) : mOptions(std::move(options)) {
     mHttp->new_task_queue = [threads] { return new httplib::ThreadPool(size_t(threads)); };
     mHttp->set_payload_max_length(mOptions.maxBodyBytes);
     mHttp->set_keep_alive_max_count(1000);
+    mHttp->set_keep_alive_timeout(2);  // an idle connection gives its thread back after 2 s
+    // Replies go out at once: without it a reply written in two parts waits for the client's
+    // delayed acknowledgement (40 ms on Linux).
+    mHttp->set_tcp_nodelay(true);
     mApi = std::make_unique<Api>(*mHttp, *mSession, *mJobs, mOptions);
 
     // Authorisation and the same-origin rule, before any route.
     mHttp->set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+        requestStart = std::chrono::steady_clock::now();
         if (req.path.find("..") != std::string::npos) {
             Api::replyError(res, errorObject(400, "a path with '..' is refused: " + req.path.substr(0, 120)));
             return httplib::Server::HandlerResponse::Handled;
@@ -50,6 +62,14 @@ AtlasServer::AtlasServer(ServerOptions options) : mOptions(std::move(options)) {
             }
         }
         return httplib::Server::HandlerResponse::Unhandled;
+    });
+    // The time the server spent on each request (W3C Server-Timing), for clients and benchmarks
+    // to tell server time from transfer. A request is handled on one pool thread from start to end.
+    mHttp->set_post_routing_handler([](const httplib::Request&, httplib::Response& res) {
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - requestStart).count();
+        char v[48];
+        std::snprintf(v, sizeof v, "app;dur=%.3f", ms);
+        res.set_header("Server-Timing", v);
     });
     // Every error status gets one JSON object, also those httplib makes itself (404, 413).
     mHttp->set_error_handler([](const httplib::Request& req, httplib::Response& res) {

@@ -60,7 +60,9 @@ void expectSameAsWholeRun(const Recipe& r, RecipeResolver& res, const std::vecto
     o.until = until;
     const RecipeResult whole = runRecipe(r, res, o);
     const PreviewResult p = previewRecipe(r, res, planes, o);
-    if (plan) EXPECT_EQ(int(p.plan), int(*plan));
+    if (plan) {
+        EXPECT_EQ(int(p.plan), int(*plan));
+    }
     ASSERT_EQ(p.slices.size(), planes.size());
     for (size_t i = 0; i < planes.size(); ++i) {
         const Mask expected = extractSlice(whole.mask, planes[i]);
