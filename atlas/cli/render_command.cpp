@@ -64,10 +64,12 @@ void addRenderCommand(CLI::App& app, Context& ctx) {
     listOption(cmd->add_option("--entries,-e", o->entries,
                                "entries by NAME or NAME@VERSION, comma-separated (repeatable)"))
         ->group(sel);
-    cmd->add_option("--query-name", o->queryName, "a query: entry names as a glob, 'kidney_*'")
+    cmd->add_option("--glob,--query-name", o->queryName,
+                    "a query: entry names as a glob, 'kidney_*' (--query-name: the old spelling)")
         ->group(sel);
-    listOption(cmd->add_option("--query-tag", o->queryTags,
-                               "a query: entries with this tag (repeat: all)"))
+    listOption(cmd->add_option("--tag,--query-tag", o->queryTags,
+                               "a query: entries with this tag (repeat: all; --query-tag: the old "
+                               "spelling)"))
         ->group(sel);
     cmd->add_option("--ontology", o->queryOntology, "a query: entries with this ontology id")
         ->group(sel);
@@ -121,7 +123,7 @@ void addRenderCommand(CLI::App& app, Context& ctx) {
         checkRenderOutput(o->out);
         const render::Scene scene = sceneFromOptions(*o);
         const std::vector<render::Aov> aovs = render::parseAovs(o->aovs);
-        const store::Atlas atlas = store::Atlas::open(o->atlas);
+        const store::Atlas atlas = store::Atlas::openForReading(o->atlas);
         const double openSeconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         app::SceneRender r = app::renderAtlasScene(atlas, scene, ctx.execution());

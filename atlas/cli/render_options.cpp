@@ -129,7 +129,7 @@ render::Scene sceneFromOptions(const RenderRunOptions& o) {
     } else if (!flagsSelect) {
         throw UsageError(
             "nothing to render: give --scene SCENE.json, or --entries NAME,... or a "
-            "query (--query-name, --query-tag, --ontology, --under, --overlaps)");
+            "query (--glob, --tag, --ontology, --under, --overlaps)");
     }
     if (flagsSelect) {
         // Through the scene parser, so that flag entries get the file's defaults and styles and
