@@ -1,8 +1,8 @@
 #include "atlas/app/commit.h"
 
-#include <chrono>
 
 #include "atlas/app/atlas_resolver.h"
+#include "atlas/core/stopwatch.h"
 #include "segment/recipe_runner.h"
 
 namespace cryoatlas::app {
@@ -23,7 +23,7 @@ std::vector<store::VersionRef> dependencyVersions(const segment::Recipe& recipe)
 
 CommitOutcome commitRecipe(store::Atlas& atlas, segment::Recipe recipe, store::CommitRequest rq,
                            const Execution& exec, AtlasResolver* shared) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const Stopwatch t0;
     store::validateRequest(rq, store::VersionKind::Mask);
     std::optional<AtlasResolver> own;
     AtlasResolver& resolver = shared ? *shared : own.emplace(atlas);
@@ -38,7 +38,7 @@ CommitOutcome commitRecipe(store::Atlas& atlas, segment::Recipe recipe, store::C
     rq.dependencies = dependencyVersions(recipe);
     CommitOutcome out;
     out.version = exec.run([&] { return atlas.commitMask(rq, r.mask); });
-    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.seconds = t0.seconds();
     return out;
 }
 

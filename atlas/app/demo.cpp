@@ -1,6 +1,5 @@
 #include "atlas/app/demo.h"
 
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 
@@ -9,6 +8,7 @@
 #include "atlas/app/render.h"
 #include "atlas/app/source_io.h"
 #include "atlas/core/error.h"
+#include "atlas/core/stopwatch.h"
 #include "atlas/core/text.h"
 #include "ingest/slice_stack.h"
 #include "render/image_output.h"
@@ -124,10 +124,10 @@ nlohmann::json renderGallery(const store::Atlas& atlas, const fs::path& dir, con
         const nlohmann::json doc = nlohmann::json::parse(e.json);
         const render::Scene scene = render::sceneFromJson(doc, what);
         const fs::path file = dir / (std::string(e.name) + ".png");
-        const auto t0 = std::chrono::steady_clock::now();
+        const Stopwatch t0;
         const SceneRender r = renderAtlasScene(atlas, scene, exec);
         render::writeRender(r.frame->image, file, {});
-        const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double secs = t0.seconds();
         exec.info("  " + file.string() + " (" + text::formatNumber(std::round(secs * 100.0) / 100.0) + " s)");
         gallery.push_back({{"scene", what},
                            {"image", file.string()},
@@ -147,7 +147,7 @@ DemoResult runDemo(const DemoRequest& rq, const Execution& exec) {
         requireFreshDirectory((out / sub).string(), "demo output");
     }
     try {
-        const auto t0 = std::chrono::steady_clock::now();
+        const Stopwatch t0;
         DemoResult r;
         r.phantomDir = (out / "phantom").string();
         r.atlas = (out / "atlas").string();
@@ -206,7 +206,7 @@ DemoResult runDemo(const DemoRequest& rq, const Execution& exec) {
             ingest::writeSliceImage(ctVol, z, p, 1024.0 - 200.0, 1024.0 + 1200.0);  // HU -200..1200
             r.images.push_back(p.string());
         }
-        r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        r.seconds = t0.seconds();
         return r;
     } catch (...) {
         // No partial output: a failed demo removes what it wrote.

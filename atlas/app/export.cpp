@@ -1,11 +1,11 @@
 #include "atlas/app/export.h"
 
-#include <chrono>
 #include <filesystem>
 #include <map>
 
 #include "atlas/core/error.h"
 #include "atlas/core/mask_stats.h"
+#include "atlas/core/stopwatch.h"
 #include "interop/label_file.h"
 #include "interop/mesh.h"
 #include "interop/mesh_files.h"
@@ -17,12 +17,6 @@ namespace cryoatlas::app {
 namespace fs = std::filesystem;
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double since(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 bool parseFormat(const std::string& name, interop::LabelFormat& label, interop::MeshFormat& mesh) {
     using interop::LabelFormat;
@@ -66,7 +60,7 @@ nlohmann::json toJson(const ExportResult& r) {
 }
 
 ExportResult exportEntries(const store::Atlas& atlas, const ExportRequest& rq, const Execution& exec) {
-    const auto t0 = Clock::now();
+    const Stopwatch t0;
     interop::LabelFormat labelFormat{};
     interop::MeshFormat meshFormat{};
     const bool labels = parseFormat(rq.format, labelFormat, meshFormat);
@@ -97,10 +91,10 @@ ExportResult exportEntries(const store::Atlas& atlas, const ExportRequest& rq, c
             masks.back().geometry() =
                 interop::worldGeometry(masks.back().geometry(), "entry " + v.ref());
         }
-        out.loadSeconds = since(t0);
+        out.loadSeconds = t0.seconds();
         exec.checkCancelled();
         if (labels) {
-            const auto t1 = Clock::now();
+            const Stopwatch t1;
             std::vector<std::string> names;
             std::vector<interop::LabelledMask> in;
             for (size_t i = 0; i < versions.size(); ++i) names.push_back(nameOf(versions[i]));
@@ -117,7 +111,7 @@ ExportResult exportEntries(const store::Atlas& atlas, const ExportRequest& rq, c
             interop::writeLabelFile(packed, labelFormat, path);
             ExportedFile f;
             f.path = path.string();
-            f.seconds = since(t1);
+            f.seconds = t1.seconds();
             f.bytes = int64_t(fs::file_size(path));
             nlohmann::json segs = nlohmann::json::array();
             for (const auto& s : packed.segments)
@@ -132,7 +126,7 @@ ExportResult exportEntries(const store::Atlas& atlas, const ExportRequest& rq, c
             if (!single) fs::create_directories(rq.out);
             for (size_t i = 0; i < versions.size(); ++i) {
                 exec.checkCancelled();
-                const auto t1 = Clock::now();
+                const Stopwatch t1;
                 const interop::TriangleMesh mesh = interop::meshFromMask(masks[i], {rq.smoothing, true});
                 const fs::path path =
                     single ? fs::path(rq.out)
@@ -143,7 +137,7 @@ ExportResult exportEntries(const store::Atlas& atlas, const ExportRequest& rq, c
                 ExportedFile f;
                 f.path = path.string();
                 f.entry = versions[i].ref();
-                f.seconds = since(t1);
+                f.seconds = t1.seconds();
                 f.bytes = int64_t(fs::file_size(path));
                 f.details = {{"triangles", mesh.triangles.size()},
                              {"vertices", mesh.points.size()},
@@ -154,7 +148,7 @@ ExportResult exportEntries(const store::Atlas& atlas, const ExportRequest& rq, c
                 out.files.push_back(std::move(f));
             }
         }
-        out.seconds = since(t0);
+        out.seconds = t0.seconds();
         return out;
     });
 }

@@ -1,11 +1,11 @@
 #include "atlas/app/render.h"
 
-#include <chrono>
 #include <map>
 
 #include "atlas/app/selection.h"
 #include "atlas/core/error.h"
 #include "atlas/core/log.h"
+#include "atlas/core/stopwatch.h"
 #include "render/render_entry.h"
 #include "segment/recipe.h"
 
@@ -15,10 +15,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double secondsSince(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 struct Chosen {
     store::VersionRecord version;  ///< with its recipe
@@ -65,7 +61,7 @@ nlohmann::json vec(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
 SceneRender renderAtlasScene(const store::Atlas& atlas, const render::Scene& scene,
                              const Execution& exec, SourceViews* sharedViews) {
     return exec.run([&] {
-        const auto start = Clock::now();
+        const Stopwatch start;
         SceneRender out;
         out.scene = scene;
 
@@ -77,11 +73,11 @@ SceneRender renderAtlasScene(const store::Atlas& atlas, const render::Scene& sce
                 const auto n = fs::file_size(atlas.blobs().pathOf(head.blob), ec);
                 out.atlasGridBytes += ec ? 0 : int64_t(n);
             }
-        out.openSeconds = secondsSince(start);
+        out.openSeconds = start.seconds();
         exec.checkCancelled();
 
         // grids: only the selected versions' blobs.
-        const auto tGrids = Clock::now();
+        const Stopwatch tGrids;
         std::optional<SourceViews> ownViews;
         SourceViews& sources = sharedViews ? *sharedViews : ownViews.emplace(atlas);
         std::vector<std::shared_ptr<const render::EntryGrid>> grids;
@@ -96,11 +92,11 @@ SceneRender renderAtlasScene(const store::Atlas& atlas, const render::Scene& sce
             out.entries.push_back(e);
             out.gridBytesRead += bytes;
         }
-        out.loadGridsSeconds = secondsSince(tGrids);
+        out.loadGridsSeconds = tGrids.seconds();
         exec.checkCancelled();
 
         // prepare: recipes, sources, styles.
-        const auto tPrepare = Clock::now();
+        const Stopwatch tPrepare;
         std::vector<render::RenderEntry> entries;
         for (size_t i = 0; i < chosen.size(); ++i) {
             const store::VersionRecord& v = chosen[i].version;
@@ -144,7 +140,7 @@ SceneRender renderAtlasScene(const store::Atlas& atlas, const render::Scene& sce
             r.gridLeaves = e.mask->leafCount();
             entries.push_back(std::move(e));
         }
-        out.prepareSeconds = secondsSince(tPrepare);
+        out.prepareSeconds = tPrepare.seconds();
 
         out.frame.emplace(render::renderScene(scene, entries, true, &exec.progress()));
         out.prepareSeconds += out.frame->stats.prepareSeconds;

@@ -1,8 +1,8 @@
 #include "atlas/server/jobs.h"
 
-#include <chrono>
 
 #include "atlas/core/error.h"
+#include "atlas/core/stopwatch.h"
 
 namespace cryoatlas::server {
 
@@ -134,7 +134,7 @@ void JobTable::workerLoop() {
             ++job->version;
             mChanged.notify_all();
         }
-        const auto t0 = std::chrono::steady_clock::now();
+        const Stopwatch t0;
         JobState end = JobState::Done;
         nlohmann::json error;
         try {
@@ -147,7 +147,7 @@ void JobTable::workerLoop() {
             error = mErrorOf(std::current_exception());
         }
         std::lock_guard lock(mMutex);
-        job->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        job->seconds = t0.seconds();
         job->state = end;
         job->error = error;
         ++job->version;

@@ -11,6 +11,7 @@
 #include "atlas/app/export.h"
 #include "atlas/app/render.h"
 #include "atlas/core/image_file.h"
+#include "atlas/core/stopwatch.h"
 #include "atlas/server/api.h"
 #include "atlas/server/api_error.h"
 #include "render/image_output.h"
@@ -21,7 +22,7 @@ namespace fs = std::filesystem;
 
 void addRenderRoutes(Api& api) {
     api.post("/api/render", [&api](const httplib::Request& req, httplib::Response& res) {
-        const auto t0 = std::chrono::steady_clock::now();
+        const Stopwatch t0;
         const nlohmann::json body = api.body(req, "render");
         render::Scene scene = render::sceneFromJson(body["scene"], "scene");
         if (body.contains("width")) scene.image.width = body["width"];
@@ -43,7 +44,7 @@ void addRenderRoutes(Api& api) {
                                        px.data(), quality);
         nlohmann::json stats = app::toJson(r);
         stats["seconds"]["total"] =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            t0.seconds();
         stats.erase("sources");
         stats.erase("entries");
         res.set_content(reinterpret_cast<const char*>(bytes.data()), bytes.size(),

@@ -4,11 +4,11 @@
 #include <httplib.h>
 
 #include <algorithm>
-#include <chrono>
 
 #include "atlas/app/atlas_resolver.h"
 #include "atlas/app/samples.h"
 #include "atlas/core/image_file.h"
+#include "atlas/core/stopwatch.h"
 #include "atlas/server/api.h"
 #include "atlas/server/api_error.h"
 #include "atlas/server/base64.h"
@@ -70,7 +70,7 @@ void addSegmentRoutes(Api& api) {
     }, false);
 
     api.post("/api/fit", [&api](const httplib::Request& req, httplib::Response& res) {
-        const auto t0 = std::chrono::steady_clock::now();
+        const Stopwatch t0;
         const nlohmann::json body = api.body(req, "fit");
         const store::Atlas atlas = api.session().reader();
         app::AtlasResolver resolver(atlas, {}, false, api.session().loadedSources());
@@ -78,12 +78,12 @@ void addSegmentRoutes(Api& api) {
             atlas, resolver, Api::name(body["source"], "source"), outlinesOf(body["outlines"]));
         const app::FitReport r = app::fitSamples(s, body["f"].get<double>());
         nlohmann::json doc = app::toJson(r, s, body.value("maxTriples", size_t(20000)));
-        doc["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        doc["seconds"] = t0.seconds();
         Api::reply(res, doc);
     }, false);
 
     api.post("/api/preview", [&api](const httplib::Request& req, httplib::Response& res) {
-        const auto t0 = std::chrono::steady_clock::now();
+        const Stopwatch t0;
         const nlohmann::json body = api.body(req, "preview");
         const segment::Recipe recipe = recipeOfRequest(body["recipe"]);
         std::vector<segment::SlicePlane> planes;
@@ -96,7 +96,7 @@ void addSegmentRoutes(Api& api) {
         const auto exec = api.execution();
         const segment::PreviewResult r =
             exec->run([&] { return segment::previewRecipe(recipe, resolver, planes, options); });
-        const double runSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double runSeconds = t0.seconds();
         nlohmann::json slices = nlohmann::json::array();
         for (const auto& s : r.slices)
             slices.push_back({{"axis", segment::axisName(s.plane.axis)},
@@ -122,7 +122,7 @@ void addSegmentRoutes(Api& api) {
                          {"slices", slices},
                          {"fits", fits},
                          {"runSeconds", runSeconds},
-                         {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}});
+                         {"seconds", t0.seconds()}});
     }, false);
 }
 
