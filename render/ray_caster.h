@@ -74,9 +74,9 @@ Box entriesBounds(const std::vector<RenderEntry>& entries);
 /// Renders `entries` as the scene says (its camera, cuts, light, quality and image size; its
 /// selectors are not consulted: `entries` is what they resolved to). Entries must have resolved
 /// sources (resolveSources). Throws InputError on an invalid scene value. Threaded over rows
-/// when `threaded`; the image does not depend on the thread count. With `progress`, each row
-/// first checks whether the frame was cancelled (CancelledError: a superseded frame stops within
-/// a row's time).
+/// when `threaded`; the image does not depend on the thread count. With `progress`, every 16th
+/// pixel first checks whether the frame was cancelled (CancelledError: a superseded frame stops
+/// within milliseconds).
 RenderResult renderScene(const Scene& scene, const std::vector<RenderEntry>& entries,
                          bool threaded = true, const Progress* progress = nullptr);
 

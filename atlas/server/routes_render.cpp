@@ -1,7 +1,7 @@
 // Routes of the teacher's view: a scene (schema/scene.schema.json) rendered by the project's ray
 // caster into a PNG or JPEG of the requested size, the render statistics in a header; a render
 // superseded by a newer one from the same client (the 3-D view sends one per camera move) stops
-// within a row and answers 409. And the download of selected entries as a label file or a mesh.
+// within 16 pixels and answers 409. And the download of selected entries as a label file or a mesh.
 #include <httplib.h>
 
 #include <chrono>
