@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages that cryoatlas needs to build, test and benchmark.
+# Installs the Debian 12 packages that cryoatlas needs to build, test and benchmark (chromium,
+# nodejs and npm run the browser tests of the workbench; nothing of them is needed at run time).
 # Idempotent: when every package is already present it does nothing (no apt-get update).
 set -euo pipefail
 
@@ -14,6 +15,7 @@ packages=(
     libinsighttoolkit5-dev
     libcpp-httplib-dev
     jq
+    chromium nodejs npm
 )
 
 missing=()

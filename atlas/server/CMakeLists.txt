@@ -38,6 +38,8 @@ endforeach()
 string(APPEND _web_cpp "\nconst std::array<WebAsset, ${_i}> kAssets = {\n${_web_table}};\n\n}  // namespace\n\n")
 string(APPEND _web_cpp "const WebAsset* findWebAsset(const std::string& path) {\n    for (const WebAsset& a : kAssets)\n        if (a.path == path) return &a;\n    return nullptr;\n}\n\n}  // namespace cryoatlas::server\n")
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp.new "${_web_cpp}")
+# The files' bytes are read here, at configure time: an edited file must configure again.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_web_files})
 file(COPY_FILE ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp.new ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp
      ONLY_IF_DIFFERENT)
 

@@ -1,0 +1,37 @@
+// The workbench's only way to the atlas: the HTTP API of `cryoatlas serve` (schema/api.md).
+// Errors come back as one JSON object {status, error, field?}; they become exceptions here.
+
+export class ApiError extends Error {
+  constructor(status, message, field) {
+    super(message);
+    this.status = status;
+    this.field = field;
+  }
+}
+
+async function failure(r) {
+  let body = {};
+  try { body = await r.json(); } catch { /* not JSON */ }
+  return new ApiError(r.status, body.error || r.statusText, body.field);
+}
+
+export async function getJson(path) {
+  const r = await fetch(path);
+  if (!r.ok) throw await failure(r);
+  return r.json();
+}
+
+export async function postJson(path, body) {
+  const r = await fetch(path, {method: 'POST', headers: {'Content-Type': 'application/json'}, body: JSON.stringify(body)});
+  if (!r.ok) throw await failure(r);
+  return r.json();
+}
+
+/** An image from a GET or POST, decoded off the main thread. */
+export async function image(path, body) {
+  const r = body === undefined
+    ? await fetch(path)
+    : await fetch(path, {method: 'POST', headers: {'Content-Type': 'application/json'}, body: JSON.stringify(body)});
+  if (!r.ok) throw await failure(r);
+  return createImageBitmap(await r.blob());
+}

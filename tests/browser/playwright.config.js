@@ -1,0 +1,32 @@
+// Playwright against `cryoatlas serve` on 127.0.0.1: the demo's atlas is made in a temporary
+// directory, then served; Debian's chromium is the browser (no browser is downloaded).
+const fs = require('fs');
+const os = require('os');
+const path = require('path');
+const {defineConfig} = require('@playwright/test');
+
+const binary = process.env.CRYOATLAS_BINARY || path.join(__dirname, '..', '..', 'build', 'bin', 'cryoatlas');
+// A port of its own per run (workers load this file again and keep it through the environment).
+process.env.CRYOATLAS_BROWSER_PORT ||= String(20000 + Math.floor(Math.random() * 20000));
+const port = Number(process.env.CRYOATLAS_BROWSER_PORT);
+const dir = process.env.CRYOATLAS_BROWSER_DIR || fs.mkdtempSync(path.join(os.tmpdir(), 'cryoatlas-browser-'));
+process.env.CRYOATLAS_BROWSER_DIR = dir;  // workers load this file again: one atlas
+
+module.exports = defineConfig({
+  testDir: __dirname,
+  workers: 1,
+  timeout: 60000,
+  reporter: 'list',
+  outputDir: path.join(dir, 'results'),
+  use: {
+    baseURL: `http://127.0.0.1:${port}`,
+    viewport: {width: 1280, height: 900},
+    launchOptions: {executablePath: process.env.CHROMIUM || '/usr/bin/chromium', args: ['--no-sandbox']},
+  },
+  webServer: {
+    command: `"${binary}" demo "${dir}/d" --quiet >/dev/null && exec "${binary}" serve "${dir}/d/atlas" --port ${port} --quiet`,
+    url: `http://127.0.0.1:${port}/api/health`,
+    timeout: 180000,
+    reuseExistingServer: false,
+  },
+});
