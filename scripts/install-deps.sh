@@ -15,8 +15,13 @@ packages=(
     libinsighttoolkit5-dev
     libcpp-httplib-dev
     jq
-    chromium nodejs npm
+    chromium
 )
+# Node.js and npm for the browser tests: Debian's, unless a node and an npm are already there
+# (NodeSource's nodejs ships npm and conflicts with Debian's npm package).
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+    packages+=(nodejs npm)
+fi
 
 missing=()
 for p in "${packages[@]}"; do
