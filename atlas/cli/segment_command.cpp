@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "atlas/app/atlas_resolver.h"
+#include "atlas/app/recipe_result.h"
 #include "atlas/cli/context.h"
 #include "atlas/core/error.h"
 #include "ingest/slice_stack.h"
@@ -81,7 +82,6 @@ void run(const SegmentOptions& o, Context& ctx) {
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (o.previewZ >= 0) writePreview(source, r.mask, o.previewZ, o.out);
 
-    nlohmann::json steps = nlohmann::json::array();
     std::string text;
     char line[256];
     std::snprintf(line, sizeof line, "%s: %lld voxels, %.1f mm^3, %lld component(s) before the choice\n",
@@ -98,11 +98,6 @@ void run(const SegmentOptions& o, Context& ctx) {
         text += line;
     }
     for (const auto& s : r.steps) {
-        nlohmann::json js = {{"index", s.index},     {"op", s.op},
-                             {"step", s.step},       {"seconds", s.seconds},
-                             {"voxels", s.voxels},   {"volumeMm3", s.volumeMm3}};
-        if (!s.note.empty()) js["note"] = s.note;
-        steps.push_back(js);
         std::snprintf(line, sizeof line, "  [%zu] %-34s %8.1f ms %12lld voxels %12.1f mm^3\n",
                       s.index, s.step.c_str(), s.seconds * 1e3, static_cast<long long>(s.voxels),
                       s.volumeMm3);
@@ -115,14 +110,10 @@ void run(const SegmentOptions& o, Context& ctx) {
     std::snprintf(line, sizeof line, "  total %.1f ms", total * 1e3);
     text += line;
     if (!o.out.empty()) text += "\n  preview -> " + o.out;
-    nlohmann::json doc = {{"object", recipe.object},
-                          {"hash", r.hash},
-                          {"statistics", toJson(r.stats)},
-                          {"componentCount", r.componentCount},
-                          {"steps", steps},
-                          {"stepsRun", r.stepsRun},
-                          {"stepCount", recipe.steps.size()},
-                          {"seconds", total}};
+    nlohmann::json doc = app::toJson(r);
+    doc["object"] = recipe.object;
+    doc["stepCount"] = recipe.steps.size();
+    doc["seconds"] = total;
     if (!o.out.empty()) doc["preview"] = o.out;
     ctx.result(doc, text);
 }

@@ -11,6 +11,7 @@
 #include "atlas/app/atlas_resolver.h"
 #include "atlas/app/commit.h"
 #include "atlas/app/export.h"
+#include "atlas/app/recipe_result.h"
 #include "atlas/app/replay.h"
 #include "atlas/core/error.h"
 #include "atlas/server/api.h"
@@ -23,21 +24,6 @@ namespace cryoatlas::server {
 namespace fs = std::filesystem;
 
 namespace {
-
-nlohmann::json runResult(const segment::RecipeResult& r) {
-    nlohmann::json steps = nlohmann::json::array();
-    for (const auto& s : r.steps) {
-        nlohmann::json j = {{"index", s.index},   {"op", s.op},         {"step", s.step},
-                            {"seconds", s.seconds}, {"voxels", s.voxels}, {"volumeMm3", s.volumeMm3}};
-        if (!s.note.empty()) j["note"] = s.note;
-        steps.push_back(j);
-    }
-    return {{"hash", r.hash},
-            {"statistics", toJson(r.stats)},
-            {"componentCount", r.componentCount},
-            {"stepsRun", r.stepsRun},
-            {"steps", steps}};
-}
 
 bool terminal(const nlohmann::json& d) {
     const std::string s = d.value("state", "");
@@ -66,7 +52,7 @@ void addJobRoutes(Api& api) {
                 segment::RunOptions o;
                 o.until = until;
                 o.progress = &job.progress;
-                job.result = runResult(exec.run([&] { return segment::runRecipe(*recipe, resolver, o); }));
+                job.result = app::toJson(exec.run([&] { return segment::runRecipe(*recipe, resolver, o); }));
             };
         } else if (kind == "commit") {
             auto recipe = std::make_shared<segment::Recipe>(recipeOfRequest(body["recipe"]));
