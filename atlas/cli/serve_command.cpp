@@ -1,8 +1,9 @@
-// cryoatlas serve ATLAS [--bind 127.0.0.1] [--port 8080] [--read-only] [--token-file F]
+// cryoatlas serve ATLAS [--bind 127.0.0.1] [--port 8080] [--read-only] [--token-file F] [--web-root DIR]
 // The atlas over HTTP (atlas/server, schema/api.md) and the workbench at /. Prints the URL on
 // stdout once it listens, then serves until SIGINT or SIGTERM.
 #include <signal.h>
 
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <thread>
@@ -16,7 +17,7 @@ namespace cryoatlas::cli {
 
 void addServeCommand(CLI::App& app, Context& ctx) {
     struct Options {
-        std::string atlas, bind = "127.0.0.1", tokenFile;
+        std::string atlas, bind = "127.0.0.1", tokenFile, webRoot;
         int port = 8080;
         bool readOnly = false;
     };
@@ -32,6 +33,9 @@ void addServeCommand(CLI::App& app, Context& ctx) {
     cmd->add_option("--token-file", o->tokenFile,
                     "a file holding a bearer token that writes (and, unless --read-only, reads) "
                     "must carry");
+    cmd->add_option("--web-root", o->webRoot,
+                    "serve the workbench's files from this directory (atlas/web of a checkout) "
+                    "instead of the copy built in, to edit them without a rebuild");
     addCommonOptions(*cmd, ctx, true, false);
     cmd->callback([o, &ctx] {
         server::ServerOptions so;
@@ -40,6 +44,11 @@ void addServeCommand(CLI::App& app, Context& ctx) {
         so.port = o->port;
         so.readOnly = o->readOnly;
         so.threads = ctx.threads;
+        if (!o->webRoot.empty()) {
+            if (!std::filesystem::is_regular_file(std::filesystem::path(o->webRoot) / "index.html"))
+                throw UsageError("--web-root " + o->webRoot + " holds no index.html");
+            so.webRoot = o->webRoot;
+        }
         if (!o->tokenFile.empty()) {
             std::ifstream in(o->tokenFile);
             if (!in) throw UsageError("--token-file " + o->tokenFile + " cannot be read");

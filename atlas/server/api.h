@@ -35,6 +35,9 @@ struct ServerOptions {
     /// so this bounds the clients served at once; the CPU work of a request runs in its TBB arena,
     /// which shares the cores with every other request.
     int httpThreads = 64;
+    /// The workbench's files read from this directory on each request instead of the copy
+    /// embedded at build time (for editing them without a rebuild); empty: the embedded copy.
+    std::filesystem::path webRoot;
 };
 
 class Api {

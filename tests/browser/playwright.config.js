@@ -6,6 +6,9 @@ const path = require('path');
 const {defineConfig} = require('@playwright/test');
 
 const binary = process.env.CRYOATLAS_BINARY || path.join(__dirname, '..', '..', 'build', 'bin', 'cryoatlas');
+// CRYOATLAS_WEB_ROOT=atlas/web serves the checkout's files instead of the built-in copy, so that an
+// edited page is tested without a rebuild.
+const webRoot = process.env.CRYOATLAS_WEB_ROOT ? ` --web-root "${path.resolve(process.env.CRYOATLAS_WEB_ROOT)}"` : '';
 // A port of its own per run (workers load this file again and keep it through the environment).
 process.env.CRYOATLAS_BROWSER_PORT ||= String(20000 + Math.floor(Math.random() * 20000));
 const port = Number(process.env.CRYOATLAS_BROWSER_PORT);
@@ -24,7 +27,7 @@ module.exports = defineConfig({
     launchOptions: {executablePath: process.env.CHROMIUM || '/usr/bin/chromium', args: ['--no-sandbox']},
   },
   webServer: {
-    command: `"${binary}" demo "${dir}/d" --quiet >/dev/null && exec "${binary}" serve "${dir}/d/atlas" --port ${port} --quiet`,
+    command: `"${binary}" demo "${dir}/d" --quiet >/dev/null && exec "${binary}" serve "${dir}/d/atlas" --port ${port} --quiet${webRoot}`,
     url: `http://127.0.0.1:${port}/api/health`,
     timeout: 180000,
     reuseExistingServer: false,

@@ -126,6 +126,41 @@ TEST_F(ApiTest, SourcesSlicesAndVoxels) {
     EXPECT_EQ(get("/api/sources/rgb/voxel?x=999&y=0&z=0", 400)["field"], "/voxel");
 }
 
+TEST_F(ApiTest, TheWorkbenchIsServedFromTheBinaryOrFromAWebRoot) {
+    auto c = served->client();
+    // Embedded: the checkout's own files, byte for byte, with their content types.
+    const fs::path web = fs::path(CRYOATLAS_SOURCE_DIR) / "atlas" / "web";
+    const auto page = c.Get("/");
+    ASSERT_TRUE(page);
+    EXPECT_EQ(page->status, 200);
+    EXPECT_EQ(page->get_header_value("Content-Type"), "text/html; charset=utf-8");
+    EXPECT_EQ(page->body, readFile(web / "index.html"));
+    const auto js = c.Get("/app/js/main.js");
+    ASSERT_TRUE(js);
+    EXPECT_EQ(js->get_header_value("Content-Type"), "text/javascript; charset=utf-8");
+    EXPECT_EQ(js->body, readFile(web / "js" / "main.js"));
+    EXPECT_EQ(c.Get("/app/js/absent.js")->status, 404);
+    EXPECT_EQ(c.Get("/app/js/../../atlas.sqlite")->status, 400);
+
+    // --web-root: read from the directory on each request, so an edit shows without a rebuild.
+    const fs::path root = dir->path() / "web";
+    fs::create_directories(root / "js");
+    writeFile(root / "index.html", "<!doctype html><title>one</title>");
+    writeFile(root / "js" / "main.js", "export const a = 1;");
+    server::ServerOptions o;
+    o.webRoot = root;
+    Served own(atlasDir(), o);
+    auto d = own.client();
+    EXPECT_EQ(d.Get("/")->body, "<!doctype html><title>one</title>");
+    writeFile(root / "index.html", "<!doctype html><title>two</title>");
+    EXPECT_EQ(d.Get("/")->body, "<!doctype html><title>two</title>");
+    const auto mine = d.Get("/app/js/main.js");
+    EXPECT_EQ(mine->body, "export const a = 1;");
+    EXPECT_EQ(mine->get_header_value("Content-Type"), "text/javascript; charset=utf-8");
+    EXPECT_EQ(d.Get("/app/js")->status, 404);  // a directory is no file
+    EXPECT_EQ(d.Get("/app/workbench.css")->status, 404);
+}
+
 TEST_F(ApiTest, SamplesFitAndPreviewGiveWhatTheCommandLineGives) {
     const json recipe = readJson(example("kidney_left.recipe.json"));
     const json outlines = recipe["steps"][0]["ellipsoids"]["classes"][0]["outlines"];
