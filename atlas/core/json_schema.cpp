@@ -76,12 +76,18 @@ void validateJson(const nlohmann::json& document, std::string_view schemaText,
             any = true;
         }
     }
-    std::string path;
-    for (const auto& c : deepest.context) path += c;
+    std::string path, pointer;
+    for (const auto& c : deepest.context) {
+        path += c;
+        if (c.size() < 2 || c.front() != '[' || c.back() != ']') continue;  // "<root>"
+        pointer += '/';
+        for (const char ch : c.substr(1, c.size() - 2))  // RFC 6901: '~' is "~0", '/' is "~1"
+            pointer += ch == '~' ? std::string("~0") : ch == '/' ? std::string("~1") : std::string(1, ch);
+    }
     std::string message = what + ": " + (path.empty() ? "<root>" : path) + ": " + deepest.description;
     if (const std::string d = describe(schemaDoc, deepest.context); !d.empty())
         message += " (" + d + ")";
-    throw InputError(message);
+    throw InputError(message, pointer);
 }
 
 }  // namespace cryoatlas

@@ -12,7 +12,7 @@
 namespace cryoatlas {
 
 /// Throws InputError "<what>: <path>: <reason>" unless `document` satisfies the schema given as
-/// JSON text. Thread-safe (parses the schema per call; schemas are small).
+/// JSON text; its field() is the JSON pointer of the value in `document` ("/steps/1/radius"). Thread-safe (parses the schema per call; schemas are small).
 void validateJson(const nlohmann::json& document, std::string_view schemaText,
                   const std::string& what);
 

@@ -5,7 +5,8 @@ const os = require('os');
 const path = require('path');
 const {defineConfig} = require('@playwright/test');
 
-const binary = process.env.CRYOATLAS_BINARY || path.join(__dirname, '..', '..', 'build', 'bin', 'cryoatlas');
+process.env.CRYOATLAS_BINARY ||= path.join(__dirname, '..', '..', 'build', 'bin', 'cryoatlas');
+const binary = process.env.CRYOATLAS_BINARY;  // the specs run it too (the CLI's hash of a recipe)
 // CRYOATLAS_WEB_ROOT=atlas/web serves the checkout's files instead of the built-in copy, so that an
 // edited page is tested without a rebuild.
 const webRoot = process.env.CRYOATLAS_WEB_ROOT ? ` --web-root "${path.resolve(process.env.CRYOATLAS_WEB_ROOT)}"` : '';

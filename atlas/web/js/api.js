@@ -2,17 +2,18 @@
 // Errors come back as one JSON object {status, error, field?}; they become exceptions here.
 
 export class ApiError extends Error {
-  constructor(status, message, field) {
+  constructor(status, message, field, body) {
     super(message);
     this.status = status;
     this.field = field;
+    this.body = body;  // the whole error object (a 409 names the version that won)
   }
 }
 
 async function failure(r) {
   let body = {};
   try { body = await r.json(); } catch { /* not JSON */ }
-  return new ApiError(r.status, body.error || r.statusText, body.field);
+  return new ApiError(r.status, body.error || r.statusText, body.field, body);
 }
 
 export async function getJson(path) {

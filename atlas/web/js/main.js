@@ -4,6 +4,9 @@ import {getJson} from './api.js';
 import {readState, writeState} from './state.js';
 import {SliceView} from './slices.js';
 import {View3d} from './view3d.js';
+import {Curator} from './curator.js';
+import {HistoryPanel} from './history_panel.js';
+import {CommitPanel} from './commit_panel.js';
 
 class Workbench {
   constructor() {
@@ -16,6 +19,16 @@ class Workbench {
     this.window = '';
     this.slices = [...document.querySelectorAll('figure.slice')].map((f) => new SliceView(f, this));
     this.view3d = new View3d(document.getElementById('view3d'), this);
+    this.curator = new Curator(this);
+    this.history = new HistoryPanel(this, this.curator);
+    this.commit = new CommitPanel(this, this.curator, this.history);
+    this.curator.attach(this.history, this.commit);
+    this.timings = {};  // per kind of update, its latencies in ms (the browser tests print them)
+  }
+
+  /** Records how long an update took until it showed. */
+  record(kind, ms) {
+    (this.timings[kind] ||= []).push(ms);
   }
 
   status(text) { document.getElementById('status').textContent = text; }
@@ -38,7 +51,20 @@ class Workbench {
     select.value = name;
     await this.loadEntries('');
     await this.useSource(name, state.at);
+    document.getElementById('curate-open').addEventListener('click', () => {
+      const entry = document.getElementById('curate-entry').value.trim();
+      if (entry) this.curator.openEntry(entry);
+    });
+    document.getElementById('curate-new').addEventListener('click', () => this.curator.startNew());
+    this.curator.startNew();
   }
+
+  /** An entry was committed: the browser lists it. */
+  entriesChanged() {
+    return this.loadEntries(document.getElementById('entry-search').value.trim());
+  }
+
+  pointerAt(at) { this.curator.pointerAt(at); }
 
   async useSource(name, at) {
     this.source = this.sources.find((s) => s.name === name);
@@ -81,7 +107,11 @@ class Workbench {
   async moveTo(at) {
     this.at = at;
     this.saveState();
+    const t0 = performance.now();
+    this.curator.slicesMoved();
+    this.history.slicesMoved();
     await Promise.all(this.slices.map((s) => s.load().catch((e) => this.status(e.message))));
+    this.record('slice', performance.now() - t0);
     this.showVoxel();
   }
 

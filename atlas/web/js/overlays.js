@@ -1,0 +1,58 @@
+// Mask overlays on a slice view: the API sends them as 8-bit PNGs (base64) of a box of the slice
+// (the preview: 255 inside; the diff: 255 added, 128 removed). Here they are tinted once into a
+// canvas, then drawn over the slice at their box, nearest-neighbour, at the overlay opacity.
+
+/**
+ * An overlay as {box: [u0, v0, u1, v1], image}: `png` (base64) decoded and tinted by `colours`,
+ * a map from the PNG's values to [r, g, b] (values not in it are transparent). `box` defaults to
+ * the whole slice ({width, height}).
+ */
+export async function decodeMask(png, box, colours) {
+  const bytes = Uint8Array.from(atob(png), (ch) => ch.charCodeAt(0));
+  const bitmap = await createImageBitmap(new Blob([bytes], {type: 'image/png'}));
+  const c = document.createElement('canvas');
+  c.width = bitmap.width;
+  c.height = bitmap.height;
+  const g = c.getContext('2d');
+  g.drawImage(bitmap, 0, 0);
+  const px = g.getImageData(0, 0, c.width, c.height);
+  const d = px.data;
+  for (let i = 0; i < d.length; i += 4) {
+    const rgb = colours[d[i]];
+    if (rgb) {
+      d[i] = rgb[0]; d[i + 1] = rgb[1]; d[i + 2] = rgb[2]; d[i + 3] = 255;
+    } else {
+      d[i + 3] = 0;
+    }
+  }
+  g.putImageData(px, 0, 0);
+  return {box: box || [0, 0, bitmap.width, bitmap.height], image: c};
+}
+
+/** A preview overlay ({box, png}) tinted in one colour; null for an empty slice. */
+export async function decodeOverlay(overlay, rgb) {
+  if (!overlay || !overlay.png) return null;
+  return (await decodeMask(overlay.png, overlay.box, {255: rgb})).image;
+}
+
+/** Draws `o` ({box, image}) on the view at `opacity`. */
+export function drawOverlay(g, view, o, opacity) {
+  if (!o.image) return;
+  const [u0, v0, u1, v1] = o.box;
+  const s = view.scale;
+  g.save();
+  g.globalAlpha = opacity;
+  g.imageSmoothingEnabled = false;
+  if (view.flipped) {
+    // Row 0 of the image is v0, drawn at the bottom of the box.
+    const [x, y] = view.toCanvas(u0 - 0.5, v0 - 0.5);
+    g.translate(x, y);
+    g.scale(s, -s);
+  } else {
+    const [x, y] = view.toCanvas(u0 - 0.5, v0 - 0.5);
+    g.translate(x, y);
+    g.scale(s, s);
+  }
+  g.drawImage(o.image, 0, 0, u1 - u0, v1 - v0);
+  g.restore();
+}
