@@ -35,3 +35,23 @@ export async function image(path, body) {
   if (!r.ok) throw await failure(r);
   return createImageBitmap(await r.blob());
 }
+
+/** The body of a GET or POST as a Blob (a file to download, an image to keep). */
+export async function blob(path, body) {
+  const r = body === undefined
+    ? await fetch(path)
+    : await fetch(path, {method: 'POST', headers: {'Content-Type': 'application/json'}, body: JSON.stringify(body)});
+  if (!r.ok) throw await failure(r);
+  return r.blob();
+}
+
+/** A browser download of a Blob under a file name. */
+export function download(data, filename) {
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(data);
+  a.download = filename;
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(a.href), 10000);
+}
