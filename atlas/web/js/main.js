@@ -1,21 +1,31 @@
-// The workbench page: sources, the crosshair shared by the three slice views, the entry browser
-// (visibility per entry, search by name glob) and the 3-D view, all kept in the URL.
+// The workbench page: the wiring of its parts around one state (the source, the crosshair shared
+// by the three slice views, the entry browser's query, hidden entries and styles, the 3-D view's
+// cameras, cuts and saved views), all kept in the URL (state.js). The parts: slices.js (the slice
+// views), entries.js (the entry browser and downloads), view3d.js (the 3-D view, with cuts.js and
+// views.js).
 import {getJson} from './api.js';
 import {readState, writeState} from './state.js';
 import {SliceView} from './slices.js';
 import {View3d} from './view3d.js';
+import {EntryBrowser} from './entries.js';
 
 class Workbench {
   constructor() {
     this.sources = [];
     this.source = null;
     this.at = [0, 0, 0];
-    this.entries = [];
+    this.filter = {glob: '', tag: '', ontology: '', under: ''};
     this.hidden = new Set();
-    this.camera = {azimuth: 0, elevation: 20, distance: 1.6};
+    this.styles = new Map();
+    this.cuts = [];
+    this.camera = {azimuth: 0, elevation: 20, distance: 1.6, pan: [0, 0, 0]};
+    this.endo = null;
+    this.views = new Map();
     this.window = '';
+    this.ready = false;  // true once a source is shown: the 3-D view renders from then on
     this.slices = [...document.querySelectorAll('figure.slice')].map((f) => new SliceView(f, this));
     this.view3d = new View3d(document.getElementById('view3d'), this);
+    this.browser = new EntryBrowser(document.getElementById('entries-panel'), this);
   }
 
   status(text) { document.getElementById('status').textContent = text; }
@@ -30,13 +40,14 @@ class Workbench {
       this.window = e.target.value.trim();
       this.slices.forEach((s) => s.load());
     });
-    document.getElementById('entry-search').addEventListener('input', (e) => this.loadEntries(e.target.value.trim()));
-    this.hidden = new Set(state.hidden);
+    Object.assign(this, {filter: state.filter, hidden: new Set(state.hidden), styles: state.styles, cuts: state.cuts,
+                         endo: state.endo, views: state.views});
     if (state.camera) this.camera = state.camera;
     const name = this.sources.some((s) => s.name === state.source) ? state.source : this.sources[0]?.name;
     if (!name) { this.status('the atlas has no sources'); return; }
     select.value = name;
-    await this.loadEntries('');
+    this.source = this.sources.find((s) => s.name === name);
+    await this.browser.load();
     await this.useSource(name, state.at);
   }
 
@@ -45,38 +56,22 @@ class Workbench {
     const d = this.source.dims;
     const inside = at && at.every((v, a) => Number.isInteger(v) && v >= 0 && v < d[a]);
     this.at = inside ? at : d.map((n) => Math.floor(n / 2));
+    this.view3d.show();
+    this.browser.refresh();
+    this.ready = true;
     await this.moveTo(this.at);
     this.view3d.update();
   }
 
-  async loadEntries(glob) {
-    const q = glob ? `?name=${encodeURIComponent(glob)}` : '';
-    this.entries = (await getJson('/api/entries' + q)).entries.filter((e) => e.kind === 'mask');
-    const list = document.getElementById('entries');
-    list.replaceChildren();
-    for (const e of this.entries) {
-      const li = document.createElement('li');
-      const box = document.createElement('input');
-      box.type = 'checkbox';
-      box.checked = !this.hidden.has(e.entry);
-      box.dataset.entry = e.entry;
-      box.addEventListener('change', () => {
-        if (box.checked) this.hidden.delete(e.entry); else this.hidden.add(e.entry);
-        this.saveState();
-        this.view3d.update();
-      });
-      const label = document.createElement('label');
-      label.textContent = `${e.entry}@${e.version}`;
-      label.title = [e.partOf && `part of ${e.partOf}`, e.ontology, (e.tags || []).join(' ')].filter(Boolean).join(' · ');
-      li.append(box, label);
-      list.append(li);
-    }
-    if (this.source) this.view3d.update();
+  /** The entry browser's list, visibility or styles changed. */
+  entriesChanged() {
+    this.saveState();
+    if (this.ready) this.view3d.update();
   }
 
-  visibleEntries() {
-    return this.entries.filter((e) => !this.hidden.has(e.entry) && e.source === this.source.name).map((e) => e.entry);
-  }
+  sceneEntries() { return this.browser.sceneEntries(); }
+  visibleEntries() { return this.browser.visibleNames(); }
+  selectionName() { return this.browser.selectionName(); }
 
   async moveTo(at) {
     this.at = at;
@@ -102,7 +97,8 @@ class Workbench {
   }
 
   saveState() {
-    writeState({source: this.source?.name || '', at: this.at, hidden: [...this.hidden], camera: this.camera});
+    writeState({source: this.source?.name || '', at: this.at, filter: this.filter, hidden: this.hidden, styles: this.styles,
+                cuts: this.cuts, camera: this.camera, endo: this.endo, views: this.views});
   }
 }
 
