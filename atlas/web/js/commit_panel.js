@@ -59,7 +59,7 @@ export class CommitPanel {
       this.curator.message(`committed ${v.entry}@${v.version}: ${v.statistics.voxels.toLocaleString('en')} voxels, mask ${v.maskHash.slice(0, 12)}`, 'done');
       document.body.dataset.committed = `${v.entry}@${v.version}`;
       await this.history.show(v.entry);
-      this.wb.entriesChanged?.();
+      await this.wb.entryCommitted();
     } catch (e) {
       if (e instanceof ApiError && e.status === 409 && e.body?.version) await this.conflict(name, expectVersion, e.body.version);
       else this.curator.failed(e);
