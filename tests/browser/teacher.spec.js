@@ -68,7 +68,11 @@ test('scenario 2: the urinary system, a cut plane, an orbit; the link opens the 
   await box(page, 'urinary-system').check();
   for (const e of ['kidney_left', 'kidney_left_medulla', 'kidney_right']) await expect(box(page, e)).toBeChecked();
   await expect(box(page, 'liver')).not.toBeChecked();
-  expect(await page.evaluate(() => workbench.visibleEntries())).toEqual(['kidney_left', 'kidney_left_medulla', 'kidney_right']);
+  // Whatever the atlas holds under the group now (other specs commit into it too).
+  const under = (await (await page.request.get('/api/entries?under=urinary-system')).json()).entries
+    .filter((e) => e.kind === 'mask').map((e) => e.entry).sort();
+  expect(under).toEqual(expect.arrayContaining(['kidney_left', 'kidney_left_medulla', 'kidney_right']));
+  expect((await page.evaluate(() => workbench.visibleEntries())).sort()).toEqual(under);
   // The part-of tree collapses and opens again.
   const twisty = page.locator('li[data-name="urinary-system"] > .entry-line > .twisty');
   await twisty.click();
@@ -82,7 +86,8 @@ test('scenario 2: the urinary system, a cut plane, an orbit; the link opens the 
   // Alt-drag moves the cut: dragging up pushes it away from the eye, into the kidneys (y from
   // 9 to 28 mm), whose cut faces then show their raw colours.
   await page.keyboard.down('Alt');
-  await dragView(page, 0, -50);
+  // A tenth of the view's height: the millimetres per pixel scale with the view's size.
+  await dragView(page, 0, -Math.round((await view(page).boundingBox()).height / 10));
   await page.keyboard.up('Alt');
   const cut = await page.evaluate(() => workbench.cuts[0]);
   expect(cut.axis).toBe('y');
@@ -158,7 +163,9 @@ test('colour and opacity per entry in the link, texture again, a bad glob report
   await expect(page.locator('#entry-search')).toHaveClass(/invalid/);
   await page.locator('#entry-search').fill('kidney_*');
   await page.locator('#entry-search').press('Enter');
-  await expect(page.locator('#status')).toContainText('3 entries match');
+  const kidneys = (await (await page.request.get('/api/entries?name=kidney_*')).json()).entries.length;
+  expect(kidneys).toBeGreaterThanOrEqual(3);
+  await expect(page.locator('#status')).toContainText(`${kidneys} entries match`);
   await expect(page.locator('#entry-search')).not.toHaveClass(/invalid/);
   // An under that is not in the atlas: the server's 404 shows.
   await page.locator('#entry-under').fill('nowhere');

@@ -79,7 +79,7 @@ export class CommitPanel {
     $('conflict').showModal();
     try {
       await this.history.showDiff(`${name}@${mine}`, `${name}@${winner.version}`);
-      $('conflict-diff').textContent = $('diff-text').textContent;
+      $('conflict-diff').textContent = [...$('diff-text').children].map((c) => c.textContent).join('\n');
     } catch (e) {
       $('conflict-diff').textContent = e.message;
     }

@@ -8,6 +8,24 @@ import {decodeMask, drawOverlay} from './overlays.js';
 const $ = (id) => document.getElementById(id);
 const ADDED = [80, 230, 90], REMOVED = [240, 70, 60];
 
+/**
+ * The recipe changes as lines; the numbers of a refitted ellipsoid (a consequence of a change of
+ * samples or f, listed beside it) as one line per class.
+ */
+export function patchLines(ops) {
+  const lines = [], refits = new Set();
+  for (const op of ops) {
+    const m = /^(.*\/classes\/\d+)\/ellipsoid(\/|$)/.exec(op.path);
+    if (m) {
+      if (!refits.has(m[1])) lines.push(`refit ${m[1]}/ellipsoid`);
+      refits.add(m[1]);
+      continue;
+    }
+    lines.push(`${op.op} ${op.path}${op.value !== undefined ? ' = ' + JSON.stringify(op.value).slice(0, 80) : ''}`);
+  }
+  return lines;
+}
+
 export class HistoryPanel {
   constructor(workbench, curator) {
     this.wb = workbench;
@@ -76,11 +94,11 @@ export class HistoryPanel {
     const head = document.createElement('div');
     head.textContent = `${from} → ${to}: +${d.voxels.added.toLocaleString('en')} added, −${d.voxels.removed.toLocaleString('en')} removed, ${d.voxels.unchanged.toLocaleString('en')} unchanged`;
     text.append(head);
-    for (const op of d.recipe || []) {
-      const line = document.createElement('div');
-      line.className = 'patch';
-      line.textContent = `${op.op} ${op.path}${op.value !== undefined ? ' = ' + JSON.stringify(op.value).slice(0, 80) : ''}`;
-      text.append(line);
+    for (const line of patchLines(d.recipe || [])) {
+      const div = document.createElement('div');
+      div.className = 'patch';
+      div.textContent = line;
+      text.append(div);
     }
     $('diff').hidden = false;
     document.body.dataset.diff = `${from}..${to}`;

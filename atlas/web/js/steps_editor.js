@@ -1,7 +1,8 @@
 // The steps editor: the recipe's steps in order (format 2), each with its parameters as inputs,
 // buttons to move it up or down and remove it, a mark for "preview up to here", and, after a
 // whole-volume run, its time, voxels and volume in mm³. Every edit goes out as a change
-// (recipe_edits.js) through `change`; nothing here holds the recipe.
+// (recipe_edits.js) through `change`; nothing here holds the recipe. A parameter shows only
+// where the step's other choices use it (count for n-largest, sigma for a Gaussian).
 
 const MORPHOLOGY = [['radius', 'number'], ['unit', ['voxel', 'mm']], ['element', ['ball', '6', '18', '26']]];
 const FIELDS = {
@@ -10,9 +11,11 @@ const FIELDS = {
   hollow: [['thickness', 'number'], ['side', ['inside', 'outside', 'centred']]],
   'fill-holes': [['axis', ['', 'x', 'y', 'z']], ['connectivity', ['6', '18', '26']]],
   components: [['select', ['largest', 'n-largest', 'seeds', 'remove-seeds', 'min-size']],
-               ['connectivity', ['6', '18', '26']], ['count', 'number'], ['minSize', 'number'],
-               ['minSizeUnit', ['voxel', 'mm3']]],
-  smooth: [['method', ['median', 'gaussian']], ['radius', 'number'], ['sigma', 'number']],
+               ['connectivity', ['6', '18', '26']], ['count', 'number', (s) => s.select === 'n-largest'],
+               ['minSize', 'number', (s) => s.select === 'min-size'],
+               ['minSizeUnit', ['voxel', 'mm3'], (s) => s.select === 'min-size']],
+  smooth: [['method', ['median', 'gaussian']], ['radius', 'number', (s) => s.method !== 'gaussian'],
+           ['sigma', 'number', (s) => s.method === 'gaussian']],
   classify: [['mode', ['replace', 'union', 'intersect', 'subtract']]],
   logical: [['operation', ['union', 'intersect', 'subtract']]],
   edit: [['mode', ['add', 'remove']]],
@@ -122,7 +125,8 @@ export class StepsEditor {
                          what: `${step.op} ${key} ${shown(step[key])} -> ${shown(value)}`});
     };
     const target = step.threshold || step;
-    for (const [key, kind] of FIELDS[step.op] || []) {
+    for (const [key, kind, shown] of FIELDS[step.op] || []) {
+      if (shown && !shown(step)) continue;  // a parameter of another choice
       const label = document.createElement('label');
       label.textContent = key + ' ';
       let input;
