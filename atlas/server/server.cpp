@@ -6,12 +6,29 @@
 #include <httplib.h>
 
 #include "atlas/core/error.h"
+#include "atlas/core/text.h"
 #include "atlas/server/api_error.h"
 
 namespace cryoatlas::server {
 
 namespace {
+
+/// The request's Accept-Encoding without "br".
+void withoutBrotli(httplib::Request& req) {
+    const auto it = req.headers.find("Accept-Encoding");
+    if (it == req.headers.end()) return;
+    std::string kept;
+    for (const std::string& coding : text::split(it->second, ",")) {
+        const std::string_view c = text::trim(coding);
+        if (c.empty() || c.substr(0, 2) == "br") continue;
+        if (!kept.empty()) kept += ", ";
+        kept += c;
+    }
+    it->second = kept;
+}
+
 thread_local std::chrono::steady_clock::time_point requestStart;
+
 }  // namespace
 
 bool isLoopback(const std::string& a) {
@@ -42,6 +59,11 @@ AtlasServer::AtlasServer(ServerOptions options) : mOptions(std::move(options)) {
     // Authorisation and the same-origin rule, before any route.
     mHttp->set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
         requestStart = std::chrono::steady_clock::now();
+        // No brotli: Debian's cpp-httplib compresses text and JSON replies with brotli at its
+        // slowest quality whenever the client accepts "br" (every browser does), 150 ms for the
+        // 60 KB of a preview; gzip, which it picks otherwise, takes 1 to 2 ms. The request is
+        // the server's own, not const: only the handler's view of it is.
+        withoutBrotli(const_cast<httplib::Request&>(req));
         if (req.path.find("..") != std::string::npos) {
             Api::replyError(res, errorObject(400, "a path with '..' is refused: " + req.path.substr(0, 120)));
             return httplib::Server::HandlerResponse::Handled;

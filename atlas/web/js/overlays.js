@@ -8,23 +8,22 @@
  * the whole slice ({width, height}).
  */
 export async function decodeMask(png, box, colours) {
-  const bytes = Uint8Array.from(atob(png), (ch) => ch.charCodeAt(0));
+  const text = atob(png);
+  const bytes = new Uint8Array(text.length);
+  for (let i = 0; i < text.length; ++i) bytes[i] = text.charCodeAt(i);
   const bitmap = await createImageBitmap(new Blob([bytes], {type: 'image/png'}));
   const c = document.createElement('canvas');
   c.width = bitmap.width;
   c.height = bitmap.height;
-  const g = c.getContext('2d');
+  const g = c.getContext('2d', {willReadFrequently: true});
   g.drawImage(bitmap, 0, 0);
   const px = g.getImageData(0, 0, c.width, c.height);
-  const d = px.data;
-  for (let i = 0; i < d.length; i += 4) {
-    const rgb = colours[d[i]];
-    if (rgb) {
-      d[i] = rgb[0]; d[i + 1] = rgb[1]; d[i + 2] = rgb[2]; d[i + 3] = 255;
-    } else {
-      d[i + 3] = 0;
-    }
-  }
+  // Each grey value to an RGBA word through a table (transparent where `colours` has none);
+  // canvas pixels are little-endian RGBA, so the word is (a << 24) | (b << 16) | (g << 8) | r.
+  const table = new Uint32Array(256);
+  for (const [value, [r, gr, b]] of Object.entries(colours)) table[Number(value)] = ((255 << 24) | (b << 16) | (gr << 8) | r) >>> 0;
+  const words = new Uint32Array(px.data.buffer);
+  for (let i = 0; i < words.length; ++i) words[i] = table[words[i] & 255];
   g.putImageData(px, 0, 0);
   return {box: box || [0, 0, bitmap.width, bitmap.height], image: c};
 }

@@ -170,7 +170,10 @@ export class SliceView {
     if (this.tool) this.tool.up(e, this.toSlice(e), this);
   }
 
-  /** Fetches the slice through the crosshair (a newer fetch wins) and draws it. */
+  /**
+   * Fetches the slice through the crosshair (a newer fetch wins) and draws it; the slice shown
+   * already (only the crosshair moved across it) is drawn again without a fetch.
+   */
   async load() {
     const src = this.wb.source;
     const id = ++this.request;
@@ -178,9 +181,14 @@ export class SliceView {
     let path = `/api/sources/${encodeURIComponent(src.name)}/slice?axis=${this.axis}&slice=${this.slice}` +
                `&format=${colour ? 'jpeg' : 'png'}`;
     if (!colour && this.wb.window) path += `&window=${this.wb.window}`;
+    if (path === this.shown) {
+      this.draw();
+      return;
+    }
     const bitmap = await image(path);
     if (id !== this.request) return;  // superseded by a newer slice
     this.bitmap = bitmap;
+    this.shown = path;
     this.draw();
   }
 

@@ -234,6 +234,7 @@ export class View3d {
   /** A small frame now, the full one once the camera rests. */
   update() {
     clearTimeout(this.timer);
+    this.movedAt = performance.now();  // the latencies of the frames that follow (wb.record)
     this.canvas.dataset.frame = 'pending';
     this.frame(this.canvas.width / 4, this.canvas.height / 4, 'moving');
     this.timer = setTimeout(() => this.frame(this.canvas.width, this.canvas.height, 'rested'), 200);
@@ -258,6 +259,7 @@ export class View3d {
       this.drawn = id;
       this.canvas.getContext('2d').drawImage(bitmap, 0, 0, this.canvas.width, this.canvas.height);
       if (id === this.sent) this.canvas.dataset.frame = phase;
+      this.wb.record(phase === 'moving' ? 'frame-first' : 'frame-refined', performance.now() - this.movedAt);
       this.caption.textContent = this.describe();
     } catch (e) {
       if (e instanceof ApiError && e.status === 409) return;  // superseded by a newer frame
