@@ -59,7 +59,8 @@ nlohmann::json vec(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
 }  // namespace
 
 SceneRender renderAtlasScene(const store::Atlas& atlas, const render::Scene& scene,
-                             const Execution& exec, SourceViews* sharedViews) {
+                             const Execution& exec, SourceViews* sharedViews,
+                             EntryViews* sharedEntries) {
     return exec.run([&] {
         const Stopwatch start;
         SceneRender out;
@@ -76,26 +77,26 @@ SceneRender renderAtlasScene(const store::Atlas& atlas, const render::Scene& sce
         out.openSeconds = start.seconds();
         exec.checkCancelled();
 
-        // grids: only the selected versions' blobs.
+        // grids: only the selected versions' blobs (kept from an earlier render when the
+        // caller keeps entry views).
         const Stopwatch tGrids;
         std::optional<SourceViews> ownViews;
         SourceViews& sources = sharedViews ? *sharedViews : ownViews.emplace(atlas);
-        std::vector<std::shared_ptr<const render::EntryGrid>> grids;
+        std::optional<EntryViews> ownEntries;
+        EntryViews& entryViews = sharedEntries ? *sharedEntries : ownEntries.emplace();
+        std::vector<std::shared_ptr<const EntryView>> views;
         for (const auto& c : chosen) {
-            const store::SourceRecord src = sources.record(c.version.source);
-            int64_t bytes = 0;
-            const auto grid = atlas.readMaskGrid(c.version, &bytes);
-            grids.push_back(
-                std::make_shared<const render::EntryGrid>(*grid, src.dims, src.geometry, true));
+            bool built = false;
+            views.push_back(entryViews.view(atlas, c.version, sources.record(c.version.source), &built));
             RenderedEntry e;
-            e.gridBlobBytes = bytes;
+            e.gridBlobBytes = views.back()->blobBytes;
             out.entries.push_back(e);
-            out.gridBytesRead += bytes;
+            if (built) out.gridBytesRead += views.back()->blobBytes;
         }
         out.loadGridsSeconds = tGrids.seconds();
         exec.checkCancelled();
 
-        // prepare: recipes, sources, styles.
+        // prepare: sources, styles.
         const Stopwatch tPrepare;
         std::vector<render::RenderEntry> entries;
         for (size_t i = 0; i < chosen.size(); ++i) {
@@ -104,20 +105,11 @@ SceneRender renderAtlasScene(const store::Atlas& atlas, const render::Scene& sce
             e.id = int(i + 1);
             e.name = v.entry;
             e.version = v.version;
-            e.mask = grids[i];
+            e.mask = views[i]->grid;
             e.style = chosen[i].style;
-            e.thresholdLo = 1.0;  // lo > hi: no threshold unless the recipe has one
-            e.thresholdHi = 0.0;
-            if (!v.recipe.is_null()) {
-                const segment::ClassifierBoundary boundary = segment::classifierBoundary(
-                    segment::recipeFromJson(v.recipe, v.ref() + " recipe"));
-                for (const segment::Ellipsoid& el : boundary.ellipsoids)
-                    e.ellipsoids.push_back({el.centre(), el.inverseCovariance(), el.scale() * el.scale()});
-                if (boundary.threshold) {
-                    e.thresholdLo = boundary.threshold->lo;
-                    e.thresholdHi = boundary.threshold->hi;
-                }
-            }
+            e.ellipsoids = views[i]->ellipsoids;
+            e.thresholdLo = views[i]->thresholdLo;
+            e.thresholdHi = views[i]->thresholdHi;
             e.surfaceField = sources.field(v.source);
             std::string texture;
             if (e.surfaceField->isColour() && e.style.textureSource.empty())

@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "atlas/app/execution.h"
+#include "atlas/app/entry_views.h"
 #include "atlas/app/source_views.h"
 #include "render/image_output.h"
 #include "render/ray_caster.h"
@@ -67,11 +68,14 @@ nlohmann::json toJson(const SceneRender& r, const std::vector<std::string>& file
                       double writeSeconds = 0.0);
 
 /// Resolves `scene` against `atlas` and renders it in exec's arena. `views` (optional) keeps
-/// sources mapped across calls (a server's); without, the call maps its own. exec's progress
+/// sources mapped across calls (a server's); without, the call maps its own; `entries`
+/// (optional) keeps the versions' grids and boundaries the same way (gridBytesRead then counts
+/// only what this call read). exec's progress
 /// can cancel the frame between rows (CancelledError). Throws NotFoundError (unknown entry,
 /// version or source), InputError (a group or deleted entry, nothing to render, a recipe or
 /// scene value that cannot be rendered), VerificationError (a missing or damaged blob).
 SceneRender renderAtlasScene(const store::Atlas& atlas, const render::Scene& scene,
-                             const Execution& exec, SourceViews* views = nullptr);
+                             const Execution& exec, SourceViews* views = nullptr,
+                             EntryViews* entries = nullptr);
 
 }  // namespace cryoatlas::app

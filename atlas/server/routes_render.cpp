@@ -35,7 +35,7 @@ void addRenderRoutes(Api& api) {
         const store::Atlas atlas = api.session().reader();
         app::SceneRender r;
         try {
-            r = app::renderAtlasScene(atlas, scene, *exec, &api.session().views());
+            r = app::renderAtlasScene(atlas, scene, *exec, &api.session().views(), &api.session().entryViews());
         } catch (const CancelledError&) {
             throw HttpError{409, "superseded by a newer render from the same client"};
         }

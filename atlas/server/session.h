@@ -20,6 +20,7 @@
 #include <openvdb/openvdb.h>
 
 #include "atlas/app/loaded_sources.h"
+#include "atlas/app/entry_views.h"
 #include "atlas/app/source_views.h"
 #include "atlas/core/progress.h"
 #include "store/atlas.h"
@@ -46,6 +47,8 @@ public:
 
     std::shared_ptr<app::LoadedSources> loadedSources() const { return mLoaded; }
     app::SourceViews& views() { return *mViews; }
+    /// The entry versions rendered so far, as render grids (kept: a version never changes).
+    app::EntryViews& entryViews() { return mEntryViews; }
 
     /// The sparse grid of a mask version (cached by its blob), with its source's grid.
     struct EntryGrid {
@@ -68,6 +71,7 @@ private:
     std::shared_ptr<app::LoadedSources> mLoaded;
     std::unique_ptr<store::Atlas> mViewsAtlas;  ///< SourceViews' own connection
     std::unique_ptr<app::SourceViews> mViews;
+    app::EntryViews mEntryViews;
     std::mutex mGridsMutex;
     std::map<std::string, EntryGrid> mGrids;    ///< by blob hash
     std::mutex mRendersMutex;

@@ -240,6 +240,12 @@ TEST_F(ApiTest, RenderGivesTheCommandLinesImageAndSupersedes) {
     ASSERT_EQ(cli.status, 0) << cli.err;
     int w = 0, h = 0, cw = 0, ch = 0;
     EXPECT_EQ(decode(r->body, ".png", w, h), decode(readFile(out), ".png", cw, ch));
+    // Again: the grids are kept from the first render (nothing read), the image is the same.
+    const auto again = c.Post("/api/render", body.dump(), "application/json");
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->body, r->body);
+    EXPECT_GT(stats["gridBytesRead"].get<int64_t>(), 0);
+    EXPECT_EQ(json::parse(again->get_header_value("X-Render-Stats"))["gridBytesRead"], 0);
 
     // A render superseded by a newer one from the same client answers 409; the newer one 200.
     const json big = {{"scene", scene}, {"width", 1024}, {"height", 1024}, {"client", "view-1"}};
