@@ -102,7 +102,10 @@ test('scenario 1: the curator outlines, moves f, cleans up, runs, commits; the h
   await expect(page.locator('#cur-message')).toContainText('committed kidney_left_wb@1');
   await expect(page.locator('#versions li')).toHaveCount(1);
   await page.fill('#entry-search', 'kidney_left_w*');
+  await page.press('#entry-search', 'Enter');
+  await expect(page.locator('#entries li[data-name="liver"]')).toHaveCount(0);
   await expect(page.locator('input[data-entry="kidney_left_wb"]')).toBeVisible();
+  await expect(page.locator('#view3d canvas')).toHaveAttribute('data-frame', 'rested', {timeout: 30000});
   await page.screenshot({path: path.join(screens, 'curator.png')});
 
   // The CLI's hash for the same recipe.
@@ -153,6 +156,8 @@ test('scenario 3: two pages commit to one entry; the second rebases; nothing is 
   // The history shows v2 -> v3 as an overlay.
   await b.locator('#versions li[data-version="3"] .version-diff').click();
   await expect(b.locator('#diff-text')).toContainText('kidney_right@2 → kidney_right@3');
+  await b.mouse.move(0, 0);  // no pointer over the slices
+  expect(await b.locator('figure.slice[data-axis="z"] canvas').screenshot()).toMatchSnapshot('conflict-diff-axial.png', {maxDiffPixelRatio: 0.02});
 });
 
 test('scenario 4: bad input is a message in the page and commits nothing', async ({page}) => {
@@ -181,6 +186,7 @@ test('scenario 4: bad input is a message in the page and commits nothing', async
   await page.click('#commit');
   await expect(page.locator('#cur-message')).toContainText('radius');
   await page.screenshot({path: path.join(screens, 'bad-input.png')});
+  expect(await page.locator('figure.slice[data-axis="z"] canvas').screenshot()).toMatchSnapshot('bad-input-axial.png', {maxDiffPixelRatio: 0.02});
   expect((await page.request.get('/api/entries/bad_entry')).status()).toBe(404);
   expect((await (await page.request.get('/api/entries')).json()).entries.length).toBe(before);
 });

@@ -113,6 +113,7 @@ test('scenario 2: the urinary system, a cut plane, an orbit; the link opens the 
   const screens = path.join(process.env.CRYOATLAS_BROWSER_DIR, 'screens');
   fs.mkdirSync(screens, {recursive: true});
   await page.evaluate(() => window.scrollTo(0, document.body.scrollHeight));  // the 3-D view in sight
+  expect(await view(page).screenshot()).toMatchSnapshot('teacher-3d.png', {maxDiffPixelRatio: 0.02});
   await page.screenshot({path: path.join(screens, 'teacher.png')});
 
   // The link in a new page: the same entries, cut and camera, and the same image.
