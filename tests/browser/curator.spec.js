@@ -190,3 +190,53 @@ test('scenario 4: bad input is a message in the page and commits nothing', async
   expect((await page.request.get('/api/entries/bad_entry')).status()).toBe(404);
   expect((await (await page.request.get('/api/entries')).json()).entries.length).toBe(before);
 });
+
+test('corrections, key slices, undo of a deletion, and the atlas\'s replay', async ({page}) => {
+  await open(page);
+  let n = await previewCount(page);
+  await polygon(page, 'z', square(148, 111, 2.5));
+  await page.selectOption('#step-op', 'components');
+  await page.click('#step-add');
+  await page.locator('#steps li[data-op="components"] .step-crosshair').click();
+  const base = await previewVoxels(page, n);
+  // A polygon added by hand: an edit step, more voxels on its slice.
+  await page.selectOption('#tool-target', 'add');
+  n = await previewCount(page);
+  // Vertices half-way between voxel centres: the square covers 8 x 8 voxels, wherever within a
+  // third of a voxel the mouse lands.
+  await polygon(page, 'z', square(120.5, 60.5, 4));
+  await expect(page.locator('#steps li[data-op="edit"] .step-summary')).toHaveText('polygon on z 47');
+  const added = await previewVoxels(page, n);
+  expect(added.z).toBe(base.z + 64);
+  // A 2-D brush that removes: another edit step, fewer voxels.
+  await page.selectOption('#tool-target', 'remove');
+  n = await previewCount(page);
+  await drag(page, 'brush', 'z', [[118, 58], [122, 62]]);
+  await expect(page.locator('#steps li[data-op="edit"]').nth(1).locator('.step-summary')).toContainText('brush');
+  expect((await previewVoxels(page, n)).z).toBeLessThan(added.z);
+  // Key slices on z 40 and z 54: one fill-between-slices step with both.
+  await page.selectOption('#tool-target', 'keys');
+  await tool(page, 'navigate');
+  await stepAxial(page, 'ArrowDown', 7);
+  await expect(page.locator('figure.slice[data-axis="z"]')).toHaveAttribute('data-slice', '40');
+  await polygon(page, 'z', square(60, 40, 3));
+  await tool(page, 'navigate');
+  await stepAxial(page, 'ArrowUp', 14);
+  await expect(page.locator('figure.slice[data-axis="z"]')).toHaveAttribute('data-slice', '54');
+  await polygon(page, 'z', square(60, 40, 3));
+  await expect(page.locator('#steps li[data-op="fill-between-slices"] .step-summary')).toHaveText('2 key outline(s)');
+  const recipe = await page.evaluate(() => window.workbench.curator.recipe);
+  expect(recipe.steps.map((s) => s.op)).toEqual(['classify', 'components', 'edit', 'edit', 'fill-between-slices']);
+  // Undo and redo of a deletion, by its label.
+  await page.selectOption('#tool-target', 'sample');
+  await page.locator('#outlines li .outline-delete').first().click();
+  await expect(page.locator('#outlines li')).toHaveCount(0);
+  await expect(page.locator('#undo')).toHaveText('undo outline 1 deleted');
+  await page.click('#undo');
+  await expect(page.locator('#outlines li')).toHaveCount(1);
+  await expect(page.locator('#redo')).toHaveText('redo outline 1 deleted');
+  // The atlas replays bit for bit.
+  await page.click('#replay');
+  await expect(page.locator('#replay-status')).toHaveAttribute('data-state', 'identical', {timeout: 60000});
+  await expect(page.locator('#replay-status')).toContainText(/(\d+) of \1 versions replay bit-identical/);
+});
