@@ -38,9 +38,13 @@ async function drag(page, name, axis, points) {
   await page.mouse.up();
 }
 
-/** Waits for the preview that follows the last change, and gives its voxels per axis. */
+/**
+ * Waits for a preview drawn after `after` that is of the recipe and slices as they are now (not
+ * one that was on its way before the last change), and gives its voxels per axis.
+ */
 async function previewVoxels(page, after) {
-  await page.waitForFunction((n) => Number(document.body.dataset.preview || 0) > n, after);
+  await page.waitForFunction((n) => Number(document.body.dataset.preview || 0) > n &&
+                                    window.workbench.curator.previewIsCurrent(), after);
   return page.evaluate(() => Object.fromEntries(Object.entries(window.workbench.curator.overlays).map(([a, o]) => [a, o.voxels])));
 }
 

@@ -105,7 +105,7 @@ test('scenario 2: the urinary system, a cut plane, an orbit; the link opens the 
   const b = await view(page).boundingBox();
   await page.mouse.move(b.x + b.width / 2, b.y + b.height / 2);
   for (let i = 0; i < 3; i++) await page.mouse.wheel(0, -100);
-  await expect(page).toHaveURL(/camera=30,30,1.203&/);
+  await expect(page).toHaveURL(/camera=30,30,1.203(&|$)/);
   await rested(page);
   await expect(page.locator('#status')).toHaveText('');
   const url = page.url();

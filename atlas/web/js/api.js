@@ -16,6 +16,11 @@ async function failure(r) {
   return new ApiError(r.status, body.error || r.statusText, body.field, body);
 }
 
+/** The API path of a source's voxel at [x, y, z]. */
+export function voxelPath(source, [x, y, z]) {
+  return `/api/sources/${encodeURIComponent(source)}/voxel?x=${x}&y=${y}&z=${z}`;
+}
+
 export async function getJson(path) {
   const r = await fetch(path);
   if (!r.ok) throw await failure(r);

@@ -6,6 +6,7 @@
 // commit again) or overwrite (commit their recipe as it is, on top of the version that won, which
 // stays in the history). Nothing is lost either way.
 import {getJson, postJson, ApiError} from './api.js';
+import {patchLines} from './history_panel.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -26,6 +27,7 @@ export class CommitPanel {
 
   /** The form for an entry's version (its metadata), or for a new entry. */
   fill(entry) {
+    this.opened = entry || null;  // its metadata: a field emptied since is cleared on commit
     $('commit-name').value = entry?.entry || '';
     $('commit-part-of').value = entry?.partOf || '';
     $('commit-ontology').value = entry?.ontology || '';
@@ -47,14 +49,18 @@ export class CommitPanel {
     const body = {recipe, message: $('commit-message').value.trim() || this.curator.summary()};
     const partOf = $('commit-part-of').value.trim(), ontology = $('commit-ontology').value.trim();
     const tags = $('commit-tags').value.split(',').map((t) => t.trim()).filter(Boolean);
-    if (partOf) body.partOf = partOf;
-    if (ontology) body.ontology = ontology;
-    if (tags.length) body.tags = tags;
-    if (expectVersion) body.expectVersion = expectVersion;
+    // Left out, a field keeps the previous version's value; emptied, it is cleared ('' or []).
+    const had = this.opened && this.opened.entry === name ? this.opened : null;
+    if (partOf || had?.partOf) body.partOf = partOf;
+    if (ontology || had?.ontology) body.ontology = ontology;
+    if (tags.length || had?.tags?.length) body.tags = tags;
+    // 0: a new entry, which must not exist yet (a name taken meanwhile is a conflict).
+    body.expectVersion = expectVersion || 0;
     $('commit').disabled = true;
     try {
       const v = await postJson(`/api/entries/${encodeURIComponent(name)}/versions`, body);
       this.setExpect(v.version);
+      this.opened = {entry: v.entry, partOf: body.partOf, ontology: body.ontology, tags: body.tags};
       this.curator.committed(recipe, v);
       this.curator.message(`committed ${v.entry}@${v.version}: ${v.statistics.voxels.toLocaleString('en')} voxels, mask ${v.maskHash.slice(0, 12)}`, 'done');
       document.body.dataset.committed = `${v.entry}@${v.version}`;
@@ -72,14 +78,20 @@ export class CommitPanel {
   async conflict(name, mine, winner) {
     this.winner = winner;
     this.conflictEntry = name;
-    $('conflict-text').textContent =
-      `${name} is at v${winner.version} (“${winner.message || ''}”, ${winner.time}), not v${mine}, which this recipe was opened from.`;
+    $('conflict-text').textContent = mine
+      ? `${name} is at v${winner.version} (“${winner.message || ''}”, ${winner.time}), not v${mine}, which this recipe was opened from.`
+      : `${name} already exists, at v${winner.version} (“${winner.message || ''}”, ${winner.time}); this recipe was started as a new entry.`;
     $('conflict-overwrite').textContent = `Overwrite: commit mine as v${winner.version + 1}`;
     $('conflict-rebase').textContent = `Rebase my changes onto v${winner.version}`;
     $('conflict').showModal();
+    if (!mine) {
+      $('conflict-diff').textContent = 'rebase replays this recipe\'s changes on that version; overwrite commits this recipe on top of it';
+      return;
+    }
     try {
-      await this.history.showDiff(`${name}@${mine}`, `${name}@${winner.version}`);
-      $('conflict-diff').textContent = [...$('diff-text').children].map((c) => c.textContent).join('\n');
+      const d = await this.history.showDiff(`${name}@${mine}`, `${name}@${winner.version}`);
+      $('conflict-diff').textContent = [`${name}@${mine} → ${name}@${winner.version}: +${d.voxels.added} added, −${d.voxels.removed} removed`,
+                                        ...patchLines(d.recipe || [])].join('\n');
     } catch (e) {
       $('conflict-diff').textContent = e.message;
     }

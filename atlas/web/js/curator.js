@@ -3,14 +3,17 @@
 // f, and see the classified overlay on the visible slices change; then clean up with steps,
 // correct with edits, run the whole volume, commit. Every change is a labelled, undoable change
 // of the recipe (recipe_edits.js); every result comes from the API (fit, preview, jobs).
-import {getJson, postJson, ApiError} from './api.js';
-import {RecipeEdits, newRecipe, classesOf, labelOf} from './recipe_edits.js';
+import {getJson, postJson, voxelPath, ApiError} from './api.js';
+import {RecipeEdits, newRecipe, newColourClass, firstColourStep, classesOf, labelOf} from './recipe_edits.js';
 import {OutlineTool} from './outline_tools.js';
 import {brushOutline} from './shapes.js';
 import {ScatterPanel} from './scatter.js';
 import {StepsEditor, defaultStep, ADDABLE} from './steps_editor.js';
 import {AXES, INDEX} from './slices.js';
 import {decodeOverlay, drawOverlay} from './overlays.js';
+
+/** An outline's identity for hiding it: its plane and vertices (indices move as outlines go). */
+const outlineKey = (o) => JSON.stringify([o.axis, o.slice, o.polygon]);
 
 export const CLASS_COLOURS = ['#ff4fa3', '#35d0ff', '#ffd23f', '#7dff6b', '#c08bff', '#ff8c42'];
 
@@ -23,10 +26,9 @@ export class Curator {
     this.step = 0;        // the classify step whose classes are edited
     this.cls = 0;         // the colour class outlines go to
     this.until = null;    // preview up to this step (null: every step)
-    this.hidden = new Set();  // outlines not drawn, as "step/class/index"
+    this.hidden = new Set();  // outlines not drawn, by outlineKey
     this.overlays = {};   // per axis: {slice, box, image}
-    this.previewId = 0;
-    this.fitId = 0;
+    this.previewId = 0;  // previews drawn so far (the page's data-preview, for the tests)
     this.pendingF = null; // f while the slider is dragged, not yet a change
     this.tool = null;
     this.scatter = new ScatterPanel($('scatter'));
@@ -68,7 +70,7 @@ export class Curator {
     });
     $('class-add').addEventListener('click', () => {
       const n = this.classes.length;
-      this.change({type: 'class-add', step: this.step, cls: n, value: {label: `class ${n + 1}`, f: 2.5, outlines: []}});
+      this.change({type: 'class-add', step: this.step, cls: n, value: newColourClass(n + 1)});
       this.cls = n;
       this.render();
     });
@@ -105,8 +107,9 @@ export class Curator {
     $('redo').addEventListener('click', () => this.redo());
     document.addEventListener('keydown', (e) => {
       if (!(e.ctrlKey || e.metaKey) || e.target.matches('input, select, textarea')) return;
-      if (e.key === 'z' && !e.shiftKey) { e.preventDefault(); this.undo(); }
-      if ((e.key === 'z' && e.shiftKey) || e.key === 'y') { e.preventDefault(); this.redo(); }
+      const key = e.key.toLowerCase();  // Shift (or Caps Lock) gives 'Z'
+      if (key === 'z' && !e.shiftKey) { e.preventDefault(); this.undo(); }
+      if ((key === 'z' && e.shiftKey) || key === 'y') { e.preventDefault(); this.redo(); }
     });
     $('run').addEventListener('click', () => this.run());
     $('run-cancel').addEventListener('click', () => this.cancelRun());
@@ -115,7 +118,8 @@ export class Curator {
   /** A new recipe on the current source, or the recipe of an entry's version. */
   start(recipe) {
     this.edits = new RecipeEdits(recipe || newRecipe(this.wb.source));
-    this.step = Math.max(0, this.recipe.steps.findIndex((s) => classesOf({steps: [s]}, 0)));
+    this.generation = (this.generation || 0) + 1;  // results for an earlier recipe are dropped
+    this.step = Math.max(0, firstColourStep(this.recipe));
     this.cls = 0;
     this.until = null;
     this.hidden.clear();
@@ -182,7 +186,6 @@ export class Curator {
       return false;
     }
     this.message(labelOf(c), 'done');
-    this.steps.results = null;
     this.afterChange();
     return true;
   }
@@ -201,7 +204,8 @@ export class Curator {
 
   afterChange() {
     const n = this.recipe.steps.length;
-    if (!classesOf(this.recipe, this.step)) this.step = Math.max(0, this.recipe.steps.findIndex((s) => s.op === 'classify' && s.ellipsoids));
+    this.steps.results = null;  // the last run was of another recipe
+    if (!classesOf(this.recipe, this.step)) this.step = Math.max(0, firstColourStep(this.recipe));
     this.cls = Math.min(this.cls, Math.max(0, this.classes.length - 1));
     if (this.until !== null && this.until >= n) this.until = null;
     this.render();
@@ -246,6 +250,7 @@ export class Curator {
     }
     if (target === 'sample') {
       const polygon = shape.kind === 'brush' ? brushOutline(shape.points, shape.radius) : shape.points;
+      if (!polygon) { this.message('the brush stroke covers no voxel centre; use a larger brush'); return; }
       if (!this.classes.length) { this.message('choose a classification step with colour classes first'); return; }
       const k = this.classes[this.cls];
       this.change({type: 'outline-add', step: this.step, cls: this.cls, number: k.outlines.length + 1,
@@ -304,23 +309,42 @@ export class Curator {
 
   /** The fits, the scatter plots and the overlays again, for the recipe as it is now. */
   refresh() {
-    this.refit();
-    this.preview();
+    this.latest('fit', () => this.refitOnce());
+    this.latest('preview', () => this.previewOnce());
   }
 
-  async refit() {
-    const id = ++this.fitId;
+  /**
+   * Runs `work` with at most one of its kind in flight: asked again meanwhile (the f slider
+   * moves faster than a preview comes back), it runs once more when the one in flight ends, for
+   * the recipe as it is then; the requests in between are never sent.
+   */
+  async latest(kind, work) {
+    const s = (this.inFlight ||= {})[kind] ||= {busy: false, again: false};
+    if (s.busy) { s.again = true; return; }
+    s.busy = true;
+    try {
+      do {
+        s.again = false;
+        await work();
+      } while (s.again);
+    } finally {
+      s.busy = false;
+    }
+  }
+
+  async refitOnce() {
+    const generation = this.generation;
     const recipe = this.shownRecipe();
     const classes = classesOf(recipe, this.step) || [];
     try {
       const fits = await Promise.all(classes.map((k) => k.outlines.length === 0 ? null : postJson('/api/fit', {
         source: recipe.source.name, f: k.f, outlines: k.outlines, maxTriples: 4000})));
-      if (id !== this.fitId) return;
+      if (generation !== this.generation) return;  // another recipe was started meanwhile
       this.fits = fits;
       this.scatter.show(classes.map((k, i) => ({label: k.label || `class ${i + 1}`, colour: CLASS_COLOURS[i % CLASS_COLOURS.length], fit: fits[i]})));
       this.renderClassStats();
     } catch (e) {
-      if (id === this.fitId) this.failed(e);
+      if (generation === this.generation) this.failed(e);
     }
   }
 
@@ -332,10 +356,12 @@ export class Curator {
     document.querySelectorAll('#steps li').forEach((li) => li.classList.toggle('invalid', !!m && li.dataset.index === m[1]));
   }
 
-  async preview() {
+  async previewOnce() {
     const recipe = this.shownRecipe();
+    const generation = this.generation;
     const id = ++this.previewId;
     if (!this.runnable(recipe)) {
+      this.previewed = null;
       this.overlays = {};
       this.wb.slices.forEach((s) => s.draw());
       $('preview-info').textContent = 'outline every colour class to see the classified voxels';
@@ -347,11 +373,11 @@ export class Curator {
     const t0 = performance.now();
     try {
       const r = await postJson('/api/preview', body);
-      if (id !== this.previewId) return;
       const overlays = {};
       await Promise.all(r.slices.map(async (s) => { overlays[s.axis] = {slice: s.slice, box: s.overlay.box, voxels: s.voxels, image: await decodeOverlay(s.overlay, [255, 70, 170])}; }));
-      if (id !== this.previewId) return;
+      if (generation !== this.generation) return;  // another recipe was started meanwhile
       this.overlays = overlays;
+      this.previewed = JSON.stringify(body);
       this.wb.slices.forEach((s) => s.draw());
       const shown = r.slices.map((s) => `${s.axis} ${s.slice}: ${s.voxels}`).join(' · ');
       $('preview-info').textContent = `preview (${r.plan}, ${r.stepsRun} step${r.stepsRun === 1 ? '' : 's'}) ${shown} voxels`;
@@ -359,13 +385,21 @@ export class Curator {
       document.querySelectorAll('#steps li.invalid').forEach((li) => li.classList.remove('invalid'));
       this.wb.record?.('preview', performance.now() - t0);
     } catch (e) {
-      if (id === this.previewId) this.failed(e);
+      this.previewed = null;
+      if (generation === this.generation) this.failed(e);
     }
+  }
+
+  /** Whether the overlays shown are those of the recipe and the slices as they are now. */
+  previewIsCurrent() {
+    const body = {recipe: this.shownRecipe(), planes: this.wb.slices.map((s) => ({axis: s.axis, slice: s.slice}))};
+    if (this.until !== null) body.until = this.until;
+    return this.previewed === JSON.stringify(body);
   }
 
   /** The slices moved: the overlay follows them. */
   slicesMoved() {
-    if (this.edits) this.preview();
+    if (this.edits) this.latest('preview', () => this.previewOnce());
   }
 
   drawOverlayLayer(g, view) {
@@ -391,7 +425,7 @@ export class Curator {
     g.lineWidth = 1.5;
     this.recipe.steps.forEach((s, si) => {
       (classesOf(this.recipe, si) || []).forEach((k, ci) => k.outlines.forEach((o, oi) => {
-        if (o.axis !== view.axis || o.slice !== view.slice || this.hidden.has(`${si}/${ci}/${oi}`)) return;
+        if (o.axis !== view.axis || o.slice !== view.slice || this.hidden.has(outlineKey(o))) return;
         lines(o.polygon, CLASS_COLOURS[ci % CLASS_COLOURS.length], si !== this.step);
       }));
       if (s.op === 'edit' && s.polygon && s.polygon.axis === view.axis && s.polygon.slice === view.slice)
@@ -413,7 +447,10 @@ export class Curator {
       const li = document.createElement('li');
       li.dataset.index = String(i);
       if (i === this.cls) li.classList.add('selected');
-      li.innerHTML = `<span class="swatch" style="background:${CLASS_COLOURS[i % CLASS_COLOURS.length]}"></span>`;
+      const swatch = document.createElement('span');
+      swatch.className = 'swatch';
+      swatch.style.background = CLASS_COLOURS[i % CLASS_COLOURS.length];
+      li.append(swatch);
       const name = document.createElement('button');
       name.textContent = `${k.label || `class ${i + 1}`} · f ${k.f} · ${k.outlines.length} outline${k.outlines.length === 1 ? '' : 's'}`;
       name.addEventListener('click', () => { this.cls = i; this.render(); });
@@ -423,7 +460,7 @@ export class Curator {
       del.textContent = '✕';
       del.title = 'delete this class';
       del.disabled = this.classes.length === 1;
-      del.addEventListener('click', () => this.change({type: 'class-delete', step: this.step, cls: i}));
+      del.addEventListener('click', () => this.change({type: 'class-delete', step: this.step, cls: i, value: k}));
       li.append(name, stats, del);
       list.append(li);
     });
@@ -436,7 +473,7 @@ export class Curator {
     outlines.replaceChildren();
     (k?.outlines || []).forEach((o, i) => {
       const li = document.createElement('li');
-      const key = `${this.step}/${this.cls}/${i}`;
+      const key = outlineKey(o);
       const go = document.createElement('button');
       go.textContent = `${i + 1}: ${o.axis} ${o.slice}, ${o.polygon.length} vertices`;
       go.title = 'go to its slice';
@@ -460,7 +497,7 @@ export class Curator {
       del.textContent = '✕';
       del.title = 'delete this outline';
       del.className = 'outline-delete';
-      del.addEventListener('click', () => this.change({type: 'outline-delete', step: this.step, cls: this.cls, index: i}));
+      del.addEventListener('click', () => this.change({type: 'outline-delete', step: this.step, cls: this.cls, index: i, outline: o}));
       li.append(hide, go, del);
       outlines.append(li);
     });
@@ -491,8 +528,7 @@ export class Curator {
     try {
       while (this.pointerFetched !== this.pointerKey) {
         const k = this.pointerKey;
-        const [x, y, z] = k.split(',');
-        const v = await getJson(`/api/sources/${encodeURIComponent(this.wb.source.name)}/voxel?x=${x}&y=${y}&z=${z}`);
+        const v = await getJson(voxelPath(this.wb.source.name, k.split(',')));
         this.pointerFetched = k;
         this.scatter.mark(v.value);
       }
@@ -536,6 +572,7 @@ export class Curator {
         document.body.dataset.run = r.hash;
       });
       events.addEventListener('failed', (e) => end(JSON.parse(e.data).error || 'the run failed'));
+      events.onerror = () => { if (events.readyState === EventSource.CLOSED) end('the connection to the server was lost during the run'); };
       events.addEventListener('cancelled', () => end('the run was cancelled; nothing was written', 'done'));
     } catch (e) {
       this.failed(e);

@@ -7,8 +7,8 @@
 // motion along the axis as the screen shows it moves the plane by as many millimetres.
 import {fix} from './state.js';
 import {volumeBounds, dot} from './views.js';
+import {INDEX} from './slices.js';
 
-const INDEX = {x: 0, y: 1, z: 2};
 const UNIT = {x: [1, 0, 0], y: [0, 1, 0], z: [0, 0, 1]};
 
 export class Cuts {
@@ -36,7 +36,8 @@ export class Cuts {
 
   remove(i) {
     this.wb.cuts.splice(i, 1);
-    this.active = Math.min(this.active, this.wb.cuts.length - 1);
+    // The active cut stays active (it moved up a row when an earlier one went).
+    this.active = Math.min(this.active > i ? this.active - 1 : this.active, this.wb.cuts.length - 1);
     this.show();
     this.changed();
   }

@@ -92,8 +92,11 @@ export class EntryBrowser {
   }
 
   /** The list again from the atlas (an entry was committed). */
-  reload() {
-    this.all = new Map();
+  async reload() {
+    // Fetched before the old list goes, so that the tree works on meanwhile.
+    const all = await getJson('/api/entries');
+    this.all = new Map(all.entries.map((e) => [e.entry, e]));
+    this.panel.querySelector('#entry-names').replaceChildren(...[...this.all.keys()].map((n) => new Option('', n)));
     return this.load();
   }
 

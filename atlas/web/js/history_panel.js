@@ -40,16 +40,20 @@ export class HistoryPanel {
   /** The versions of `entry` (nothing for a new one). */
   async show(entry) {
     this.entry = entry;
+    const id = this.listRequest = (this.listRequest || 0) + 1;
     const list = $('versions');
-    list.replaceChildren();
-    if (!entry) return;
+    if (!entry) { list.replaceChildren(); return; }
     let log;
     try {
       log = await getJson(`/api/entries/${encodeURIComponent(entry)}/log`);
     } catch (e) {
+      if (id !== this.listRequest) return;
+      list.replaceChildren();
       if (e.status !== 404) this.curator.failed(e);
       return;
     }
+    if (id !== this.listRequest) return;  // another entry was asked for meanwhile
+    list.replaceChildren();
     for (const v of log.versions) {
       const li = document.createElement('li');
       li.dataset.version = String(v.version);
@@ -61,7 +65,7 @@ export class HistoryPanel {
         const b = document.createElement('button');
         b.textContent = `diff v${v.version - 1}`;
         b.className = 'version-diff';
-        b.addEventListener('click', () => this.showDiff(`${entry}@${v.version - 1}`, `${entry}@${v.version}`));
+        b.addEventListener('click', () => this.showDiff(`${entry}@${v.version - 1}`, `${entry}@${v.version}`).catch((e) => this.curator.failed(e)));
         li.append(b);
       }
       const open = document.createElement('button');
@@ -145,6 +149,7 @@ export class HistoryPanel {
         const fail = (e) => { out.textContent = e.data ? JSON.parse(e.data).error : 'the replay failed'; resolve(); };
         events.addEventListener('failed', fail);
         events.addEventListener('cancelled', fail);
+        events.onerror = () => { if (events.readyState === EventSource.CLOSED) fail({data: JSON.stringify({error: 'the connection to the server was lost during the replay'})}); };
       }).finally(() => events.close());
     } catch (e) {
       out.textContent = e.message;

@@ -3,7 +3,7 @@
 // cameras, cuts and saved views), all kept in the URL (state.js). The parts: slices.js (the slice
 // views), entries.js (the entry browser and downloads), view3d.js (the 3-D view, with cuts.js and
 // views.js), curator.js (the curator's loop, with history_panel.js and commit_panel.js).
-import {getJson} from './api.js';
+import {getJson, voxelPath} from './api.js';
 import {readState, writeState} from './state.js';
 import {SliceView} from './slices.js';
 import {View3d} from './view3d.js';
@@ -51,7 +51,7 @@ class Workbench {
     select.addEventListener('change', () => this.useSource(select.value, null));
     document.getElementById('window').addEventListener('change', (e) => {
       this.window = e.target.value.trim();
-      this.slices.forEach((s) => s.load());
+      this.slices.forEach((s) => s.load().catch((x) => this.status(`window: ${x.message}`)));
     });
     Object.assign(this, {filter: state.filter, hidden: new Set(state.hidden), styles: state.styles, cuts: state.cuts,
                          endo: state.endo, views: state.views});
@@ -76,7 +76,12 @@ class Workbench {
   pointerAt(at) { this.curator.pointerAt(at); }
 
   async useSource(name, at) {
-    this.source = this.sources.find((s) => s.name === name);
+    const source = this.sources.find((s) => s.name === name);
+    if (!source) { this.status(`the atlas has no source '${name}'`); return; }
+    this.source = source;
+    document.getElementById('source').value = name;
+    // A recipe is of one source: another source starts a new one.
+    if (this.curator.edits && this.curator.recipe.source.name !== name) this.curator.startNew();
     const d = this.source.dims;
     const inside = at && at.every((v, a) => Number.isInteger(v) && v >= 0 && v < d[a]);
     this.at = inside ? at : d.map((n) => Math.floor(n / 2));
@@ -103,15 +108,18 @@ class Workbench {
     const t0 = performance.now();
     this.curator.slicesMoved();
     this.history.slicesMoved();
-    await Promise.all(this.slices.map((s) => s.load().catch((e) => this.status(e.message))));
-    this.record('slice', performance.now() - t0);
+    let failed = false;
+    await Promise.all(this.slices.map((s) => s.load().catch((e) => { failed = true; this.status(e.message); })));
+    if (!failed) this.record('slice', performance.now() - t0);
     this.showVoxel();
   }
 
   async showVoxel() {
     const [x, y, z] = this.at;
+    const id = this.voxelRequest = (this.voxelRequest || 0) + 1;
     try {
-      const v = await getJson(`/api/sources/${encodeURIComponent(this.source.name)}/voxel?x=${x}&y=${y}&z=${z}`);
+      const v = await getJson(voxelPath(this.source.name, this.at));
+      if (id !== this.voxelRequest) return;  // the crosshair moved on meanwhile
       const inside = v.entries.map((e) => e.entry).join(', ') || 'no entry';
       document.getElementById('voxel').textContent = `(${x}, ${y}, ${z}) = ${JSON.stringify(v.value)}: ${inside}`;
     } catch (e) {
@@ -124,7 +132,13 @@ class Workbench {
     this.view3d.update();
   }
 
+  /** Writes the view into the URL, once the changes pause for 100 ms (browsers ignore bursts). */
   saveState() {
+    clearTimeout(this.stateTimer);
+    this.stateTimer = setTimeout(() => this.writeStateNow(), 100);
+  }
+
+  writeStateNow() {
     writeState({source: this.source?.name || '', at: this.at, filter: this.filter, hidden: this.hidden, styles: this.styles,
                 cuts: this.cuts, camera: this.camera, endo: this.endo, views: this.views});
   }

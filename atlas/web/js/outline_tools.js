@@ -28,6 +28,8 @@ export class OutlineTool {
   down(e, p, view) {
     if (e.button !== 0) return;
     this.begin(view);
+    // The shape belongs to the slice it was begun on (a wheel step while drawing moves the view).
+    if (!this.points.length || this.kind !== 'polygon') this.slice = view.slice;
     if (this.kind === 'polygon') {
       this.points.push([p.u, p.v]);
     } else {
@@ -77,7 +79,7 @@ export class OutlineTool {
     const view = this.view;
     const points = this.kind === 'polygon' ? this.points : thin(this.points);
     this.points = [];
-    const shape = {kind: this.kind === 'brush' ? 'brush' : 'polygon', axis: view.axis, slice: view.slice,
+    const shape = {kind: this.kind === 'brush' ? 'brush' : 'polygon', axis: view.axis, slice: this.slice,
                    points: points.map(([u, v]) => [+u.toFixed(2), +v.toFixed(2)])};
     if (shape.kind === 'brush') shape.radius = this.radius();
     view.draw();

@@ -42,16 +42,10 @@ export function drawOverlay(g, view, o, opacity) {
   g.save();
   g.globalAlpha = opacity;
   g.imageSmoothingEnabled = false;
-  if (view.flipped) {
-    // Row 0 of the image is v0, drawn at the bottom of the box.
-    const [x, y] = view.toCanvas(u0 - 0.5, v0 - 0.5);
-    g.translate(x, y);
-    g.scale(s, -s);
-  } else {
-    const [x, y] = view.toCanvas(u0 - 0.5, v0 - 0.5);
-    g.translate(x, y);
-    g.scale(s, s);
-  }
+  // The box's corner (u0, v0); where v is z (flipped), row 0 is drawn at the bottom, upwards.
+  const [x, y] = view.toCanvas(u0 - 0.5, v0 - 0.5);
+  g.translate(x, y);
+  g.scale(s, view.flipped ? -s : s);
   g.drawImage(o.image, 0, 0, u1 - u0, v1 - v0);
   g.restore();
 }

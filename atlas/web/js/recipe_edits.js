@@ -5,21 +5,32 @@
 // that won a commit race); a change that no longer applies there is reported, not guessed.
 //
 // Changes: {type, ...} with
-//   class-add {step, cls}              class-delete {step, cls, cls}     class-set {step, cls, key, from, to}
-//   outline-add {step, cls, outline}   outline-delete {step, cls, index}
-//   step-add {index, step}             step-delete {index}               step-move {from, to}
+//   class-add {step, cls, value}         class-delete {step, cls, value}    class-set {step, cls, key, from, to}
+//   outline-add {step, cls, outline, number}   outline-delete {step, cls, index, outline}
+//   step-add {index, step}               step-delete {index, step, what}    step-move {from, to, step}
 //   step-replace {index, from, to, what}
+// A change names what it expects to find (the value it replaces, the object it deletes or
+// moves), so that on another base it applies only where that is still so.
 
 const clone = (x) => structuredClone(x);
+
+/** The colour class a curator starts from: number n, f 2.5, no outlines yet. */
+export function newColourClass(n = 1) {
+  return {label: `class ${n}`, f: 2.5, outlines: []};
+}
 
 export function newRecipe(source, object = '') {
   return {
     format: 'cryoatlas-recipe-2',
     object,
     source: {name: source.name, hash: source.contentHash},
-    steps: [{op: 'classify', mode: 'replace',
-             ellipsoids: {method: 'auto', classes: [{label: 'class 1', f: 2.5, outlines: []}]}}],
+    steps: [{op: 'classify', mode: 'replace', ellipsoids: {method: 'auto', classes: [newColourClass()]}}],
   };
+}
+
+/** The index of the first classification by colour, or -1. */
+export function firstColourStep(recipe) {
+  return recipe.steps.findIndex((s) => s.op === 'classify' && s.ellipsoids);
 }
 
 /** The colour classes of step `i`, or null when it is no ellipsoid classification. */
@@ -44,6 +55,13 @@ function stepAt(r, i) {
   return r.steps[i];
 }
 
+const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
+
+/** Throws unless `found` is what the change expects (`expected` undefined: anything). */
+function expect(found, expected, what) {
+  if (expected !== undefined && !same(found, expected)) throw new Error(`${what} is no longer what was changed`);
+}
+
 /** The recipe after one change (a new object); an Error when the change does not apply. */
 export function applyChange(recipe, c) {
   const r = clone(recipe);
@@ -56,37 +74,46 @@ export function applyChange(recipe, c) {
     }
     case 'class-delete': {
       const classes = classesOf(r, c.step);
-      classAt(r, c.step, c.cls);
+      expect(classAt(r, c.step, c.cls), c.value, `class ${c.cls + 1} of step ${c.step + 1}`);
       if (classes.length === 1) throw new Error('a classification keeps at least one colour class');
       classes.splice(c.cls, 1);
       break;
     }
-    case 'class-set': (c.key === 'f' ? refitted(classAt(r, c.step, c.cls)) : classAt(r, c.step, c.cls))[c.key] = c.to; break;
+    case 'class-set': {
+      const k = classAt(r, c.step, c.cls);
+      expect(k[c.key], c.from, `the ${c.key} of class ${c.cls + 1}`);
+      (c.key === 'f' ? refitted(k) : k)[c.key] = c.to;
+      break;
+    }
     case 'outline-add': refitted(classAt(r, c.step, c.cls)).outlines.push(clone(c.outline)); break;
     case 'outline-delete': {
       const k = refitted(classAt(r, c.step, c.cls));
       if (!k.outlines[c.index]) throw new Error(`class ${c.cls + 1} has no outline ${c.index + 1}`);
+      expect(k.outlines[c.index], c.outline, `outline ${c.index + 1} of class ${c.cls + 1}`);
       k.outlines.splice(c.index, 1);
       break;
     }
-    case 'step-add':
-      if (c.index < 0 || c.index > r.steps.length) throw new Error(`no place ${c.index + 1} for a step`);
-      r.steps.splice(c.index, 0, clone(c.step));
+    case 'step-add': {
+      // A step added after the last goes after the last of any base.
+      const at = c.atEnd ? r.steps.length : c.index;
+      if (at < 0 || at > r.steps.length) throw new Error(`no place ${at + 1} for a step`);
+      r.steps.splice(at, 0, clone(c.step));
       break;
+    }
     case 'step-delete':
-      stepAt(r, c.index);
+      expect(stepAt(r, c.index), c.step, `step ${c.index + 1}`);
       if (r.steps.length === 1) throw new Error('a recipe keeps at least one step');
       r.steps.splice(c.index, 1);
       break;
     case 'step-move': {
-      const [s] = r.steps.splice((stepAt(r, c.from), c.from), 1);
+      expect(stepAt(r, c.from), c.step, `step ${c.from + 1}`);
+      const [s] = r.steps.splice(c.from, 1);
       if (c.to < 0 || c.to > r.steps.length) throw new Error(`no place ${c.to + 1} for a step`);
       r.steps.splice(c.to, 0, s);
       break;
     }
     case 'step-replace':
-      if (JSON.stringify(stepAt(r, c.index)) !== JSON.stringify(c.from))
-        throw new Error(`step ${c.index + 1} is no longer the ${c.from.op} step that was changed`);
+      expect(stepAt(r, c.index), c.from, `step ${c.index + 1} (${c.from.op})`);
       r.steps[c.index] = clone(c.to);
       break;
     default: throw new Error(`unknown change ${c.type}`);
@@ -126,6 +153,7 @@ export class RecipeEdits {
 
   /** Applies and records a change; an Error (nothing changes) when it does not apply. */
   apply(change) {
+    if (change.type === 'step-add' && change.index === this.current.steps.length) change = {...change, atEnd: true};
     this.current = applyChange(this.current, change);
     this.done.push(change);
     this.undone = [];

@@ -116,8 +116,10 @@ export class ScatterPanel {
       const d = ellipsoidDistance(fit.ellipsoid, this.cursor);
       const row = document.createElement('div');
       row.className = d <= 1 ? 'in' : 'out';
-      row.innerHTML = `<span class="swatch" style="background:${colour}"></span>`;
-      row.append(`${label}: d = ${d.toFixed(2)}, ${d <= 1 ? 'inside' : 'outside'}`);
+      const swatch = document.createElement('span');
+      swatch.className = 'swatch';
+      swatch.style.background = colour;
+      row.append(swatch, `${label}: d = ${d.toFixed(2)}, ${d <= 1 ? 'inside' : 'outside'}`);
       this.readout.append(row);
     }
   }

@@ -180,7 +180,7 @@ export class SliceView {
     const colour = src.voxelType === 'rgb8';
     let path = `/api/sources/${encodeURIComponent(src.name)}/slice?axis=${this.axis}&slice=${this.slice}` +
                `&format=${colour ? 'jpeg' : 'png'}`;
-    if (!colour && this.wb.window) path += `&window=${this.wb.window}`;
+    if (!colour && this.wb.window) path += `&window=${encodeURIComponent(this.wb.window)}`;
     if (path === this.shown) {
       this.draw();
       return;

@@ -4,6 +4,8 @@
 // (recipe_edits.js) through `change`; nothing here holds the recipe. A parameter shows only
 // where the step's other choices use it (count for n-largest, sigma for a Gaussian).
 
+import {newColourClass} from './recipe_edits.js';
+
 const MORPHOLOGY = [['radius', 'number'], ['unit', ['voxel', 'mm']], ['element', ['ball', '6', '18', '26']]];
 const FIELDS = {
   erode: MORPHOLOGY, dilate: MORPHOLOGY, open: MORPHOLOGY, close: MORPHOLOGY,
@@ -40,7 +42,7 @@ export function defaultStep(op, at, source) {
       return {op, box: {min: lo, max: hi, unit: 'voxel'}};
     }
     case 'classify-colour':
-      return {op: 'classify', mode: 'union', ellipsoids: {method: 'auto', classes: [{label: 'class 1', f: 2.5, outlines: []}]}};
+      return {op: 'classify', mode: 'union', ellipsoids: {method: 'auto', classes: [newColourClass()]}};
     case 'classify-threshold': return {op: 'classify', mode: 'replace', threshold: {lo: 200, hi: 3000}};
     default: throw new Error(`no step ${op}`);
   }
@@ -110,9 +112,9 @@ export class StepsEditor {
       return b;
     };
     const n = recipe.steps.length;
-    button('↑', 'move up', () => this.hooks.change({type: 'step-move', from: i, to: i - 1}), i === 0);
-    button('↓', 'move down', () => this.hooks.change({type: 'step-move', from: i, to: i + 1}), i === n - 1);
-    button('✕', 'remove', () => this.hooks.change({type: 'step-delete', index: i, what: step.op}), n === 1).className = 'step-remove';
+    button('↑', 'move up', () => this.hooks.change({type: 'step-move', from: i, to: i - 1, step}), i === 0);
+    button('↓', 'move down', () => this.hooks.change({type: 'step-move', from: i, to: i + 1, step}), i === n - 1);
+    button('✕', 'remove', () => this.hooks.change({type: 'step-delete', index: i, step, what: step.op}), n === 1).className = 'step-remove';
     head.append(name, info, tools);
     li.append(head);
 

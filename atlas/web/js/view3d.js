@@ -240,7 +240,7 @@ export class View3d {
     this.timer = setTimeout(() => this.frame(this.canvas.width, this.canvas.height, 'rested'), 200);
   }
 
-  async frame(width, height, phase) {
+  async frame(width, height, phase, retry = 0) {
     const id = ++this.sent;
     if (this.wb.sceneEntries().length === 0) {
       const g = this.canvas.getContext('2d');
@@ -262,7 +262,13 @@ export class View3d {
       this.wb.record(phase === 'moving' ? 'frame-first' : 'frame-refined', performance.now() - this.movedAt);
       this.caption.textContent = this.describe();
     } catch (e) {
-      if (e instanceof ApiError && e.status === 409) return;  // superseded by a newer frame
+      if (e instanceof ApiError && e.status === 409) {
+        // Superseded: by a newer frame, or, when this one is still the newest, by an older one
+        // that reached the server after it (two connections need not keep their order): then
+        // this one is asked for again.
+        if (id === this.sent && retry < 3) this.frame(width, height, phase, retry + 1);
+        return;
+      }
       if (id === this.sent) this.canvas.dataset.frame = 'error';
       this.wb.status(`3-D view: ${e.message}`);
     }
