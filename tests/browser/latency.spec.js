@@ -3,19 +3,20 @@
 // beside them; they are figures, not assertions (a shared machine is noisy). The slice and f
 // figures are on the Visible Human colour slice stacked as a 2048 x 1216 x 30 source (the
 // config ingests it when ../shared/data is there); the camera figures on the demo atlas's
-// entries, at the 3-D view's size.
+// entries, at the 3-D view's size and at the goal's 1024 x 768.
 const {test, expect} = require('@playwright/test');
 const fs = require('fs');
 const os = require('os');
 const path = require('path');
 const {polygon, tool, previewCount} = require('./drawing');
 
-const GOALS = {slice: 100, preview: 150, 'frame-first': 100, 'frame-refined': 700};
+const GOALS = {slice: 100, preview: 150, 'frame-first': 100, 'frame-refined': 700, 'frame-refined-1024': 700};
 const WHAT = {
   slice: 'slice step (Arrow key) to the new slice drawn, 2048 x 1216',
   preview: 'f change to the new overlay drawn, 3 planes of 2048 x 1216 x 30',
   'frame-first': 'camera drag to the first (quarter-size) frame',
   'frame-refined': 'camera drag to the refined frame (after 200 ms at rest)',
+  'frame-refined-1024': 'the same with the 3-D view at 1024 x 768',
 };
 
 const quantile = (xs, q) => {
@@ -79,6 +80,17 @@ test('latency: slice steps, f changes and camera frames', async ({page}) => {
   await take('frame-first');
   await take('frame-refined');
   const size = await view.evaluate((c) => `${c.width} x ${c.height}`);
+  // The goal's frame size: the view's canvas at 1024 x 768 (shown scaled in the page).
+  await view.evaluate((c) => { c.width = 1024; c.height = 768; });
+  await reset();
+  for (let i = 0; i < 6; ++i) {
+    await page.mouse.move(b.x + b.width / 2, b.y + b.height / 2);
+    await page.mouse.down();
+    await page.mouse.move(b.x + b.width / 2 + 30, b.y + b.height / 2, {steps: 1});
+    await page.mouse.up();
+    await expect(view).toHaveAttribute('data-frame', 'rested', {timeout: 30000});
+  }
+  figures['frame-refined-1024'] = await page.evaluate(() => window.workbench.timings['frame-refined'] || []);
 
   const rows = Object.entries(GOALS).map(([k, goal]) => {
     const t = figures[k] || [];
