@@ -70,26 +70,23 @@ test('latency: slice steps, f changes and camera frames', async ({page}) => {
   await expect(view).toHaveAttribute('data-frame', 'rested', {timeout: 30000});
   await reset();
   const b = await view.boundingBox();
-  for (let i = 0; i < 12; ++i) {
-    await page.mouse.move(b.x + b.width / 2, b.y + b.height / 2);
-    await page.mouse.down();
-    await page.mouse.move(b.x + b.width / 2 + 30, b.y + b.height / 2, {steps: 1});
-    await page.mouse.up();
-    await expect(view).toHaveAttribute('data-frame', 'rested', {timeout: 30000});
-  }
+  const orbit = async (times) => {  // drags of 30 px, each until the refined frame
+    for (let i = 0; i < times; ++i) {
+      await page.mouse.move(b.x + b.width / 2, b.y + b.height / 2);
+      await page.mouse.down();
+      await page.mouse.move(b.x + b.width / 2 + 30, b.y + b.height / 2, {steps: 1});
+      await page.mouse.up();
+      await expect(view).toHaveAttribute('data-frame', 'rested', {timeout: 30000});
+    }
+  };
+  await orbit(12);
   await take('frame-first');
   await take('frame-refined');
   const size = await view.evaluate((c) => `${c.width} x ${c.height}`);
   // The goal's frame size: the view's canvas at 1024 x 768 (shown scaled in the page).
   await view.evaluate((c) => { c.width = 1024; c.height = 768; });
   await reset();
-  for (let i = 0; i < 6; ++i) {
-    await page.mouse.move(b.x + b.width / 2, b.y + b.height / 2);
-    await page.mouse.down();
-    await page.mouse.move(b.x + b.width / 2 + 30, b.y + b.height / 2, {steps: 1});
-    await page.mouse.up();
-    await expect(view).toHaveAttribute('data-frame', 'rested', {timeout: 30000});
-  }
+  await orbit(6);
   figures['frame-refined-1024'] = await page.evaluate(() => window.workbench.timings['frame-refined'] || []);
 
   const rows = Object.entries(GOALS).map(([k, goal]) => {
