@@ -83,6 +83,10 @@ Camera::Camera(const CameraSpec& spec, const Box& bounds, int width, int height)
     if (!(spec.heightMm >= 0.0) || !std::isfinite(spec.heightMm))
         throw InputError("camera.height_mm: " + text::formatNumber(spec.heightMm) +
                          " must be a finite number of mm, 0 or more (0 fits the entries)");
+    if (!(spec.nearMm >= 0.0) || !(spec.nearMm <= 1e9))
+        throw InputError("camera.near_mm: " + text::formatNumber(spec.nearMm) +
+                         " must be a finite number of mm, 0 or more (0: rays start at the eye)");
+    mNear = spec.nearMm;
     const double halfAngle = spec.fovYDeg * std::numbers::pi / 360.0;
 
     const bool haveBounds = !bounds.empty() && finite(bounds.min) && finite(bounds.max);
@@ -163,9 +167,12 @@ Ray Camera::ray(double px, double py) const {
     if (mProjection == Projection::Perspective) {
         r.origin = mEye;
         r.dir = glm::normalize(mForward + sx * mRight + sy * mUp);
+        // A plane, not a sphere: the ray meets it at near / cos(angle to the view direction).
+        if (mNear > 0.0) r.tMin = mNear / glm::dot(r.dir, mForward);
     } else {
         r.origin = mEye + sx * mRight + sy * mUp;
         r.dir = mForward;
+        r.tMin = mNear;
     }
     return r;
 }

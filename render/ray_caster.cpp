@@ -67,10 +67,11 @@ double nudgeFor(double t, double len) {
     return std::max(1e-7 / len, 4.0 * std::numeric_limits<double>::epsilon() * std::abs(t));
 }
 
-/// The kept interval of the ray after every cut plane; false when nothing is kept.
+/// The kept interval of the ray (from its start, the near plane) after every cut plane; false
+/// when nothing is kept.
 bool clipToCuts(const std::vector<CutPlane>& cuts, const Ray& ray, double& t0, double& t1,
                 glm::dvec3& cutNormal) {
-    t0 = 0.0;
+    t0 = ray.tMin;
     t1 = kInf;
     for (const CutPlane& c : cuts) {
         const double side = glm::dot(ray.origin - c.point, c.normal);
@@ -546,7 +547,7 @@ const std::vector<Hit>& traceHits(const Context& ctx, const Ray& ray, Counters& 
                 const glm::dvec3 qt = glm::dvec3(e.textureField->voxelFromWorld() * glm::dvec4(inside, 1.0));
                 albedo = decodeSrgb(e.textureField->colour(qt) / 255.0);
             }
-            hit.colour = shadePhong(ctx.scene.light, albedo, hit.normal, ray.dir);
+            hit.colour = shadePhong(ctx.scene.light, albedo, hit.normal, ray.dir, hit.t);
         }
         hits.push_back(hit);
         if (e.style.opacity >= 1.0) tOpaque = std::min(tOpaque, hit.t);
@@ -576,6 +577,9 @@ void validateQuality(const Quality& q, const ImageSpec& image) {
 
 Context makeContext(const Scene& scene, const std::vector<RenderEntry>& entries) {
     validateQuality(scene.quality, scene.image);
+    if (!(scene.light.attenuationMm >= 0.0) || !std::isfinite(scene.light.attenuationMm))
+        throw InputError("light.attenuation_mm must be a finite number of mm, 0 or more (0: no "
+                         "fall-off)");
     Context ctx{scene, entries, {}, glm::dvec3(0.0), glm::dvec3(0.0), {}};
     for (const RenderEntry& e : entries) {
         if (!e.mask) throw UsageError("entry '" + e.name + "' has no mask");

@@ -3,7 +3,7 @@
 // gets the same kind of message as a recipe's; this file then checks what a schema cannot: NaN
 // or Inf placed into a document built in memory, zero vectors (normals are normalised here, once,
 // so the renderer can trust them), lo < hi and min <= max pairs, and a camera placement that has
-// no view direction or no up. Errors name the field as "entries[2].opacity", "camera.up" and so on.
+// no view direction or no up, and light attenuation without a headlight. Errors name the field as "entries[2].opacity", "camera.up" and so on.
 // toJson writes the canonical form: every section in full, each entry with only the style fields
 // that differ from the built-in defaults (so "defaults" never appears), and it parses back to the
 // same Scene.
@@ -184,6 +184,7 @@ CameraSpec cameraFromJson(const json& j, const std::string& what) {
     if (j.contains("fov_deg")) c.fovYDeg = j["fov_deg"].get<double>();
     if (j.contains("height_mm")) c.heightMm = j["height_mm"].get<double>();
     if (j.contains("zoom")) c.zoom = j["zoom"].get<double>();
+    if (j.contains("near_mm")) c.nearMm = j["near_mm"].get<double>();
     checkCamera(c, what);
     return c;
 }
@@ -232,6 +233,11 @@ Scene sceneFromJson(const nlohmann::json& document, const std::string& what) {
             s.light.diffuse = l.value("diffuse", s.light.diffuse);
             s.light.specular = l.value("specular", s.light.specular);
             s.light.shininess = l.value("shininess", s.light.shininess);
+            s.light.attenuationMm = l.value("attenuation_mm", s.light.attenuationMm);
+            if (s.light.attenuationMm > 0.0 && l.contains("direction"))
+                fail(what, "light.attenuation_mm",
+                     "falls off with the distance from the eye, so it needs a headlight; leave "
+                     "out light.direction (or attenuation_mm)");
         }
 
         if (document.contains("quality")) {
@@ -282,7 +288,8 @@ nlohmann::json toJson(const Scene& scene) {
         {"projection", c.projection == Projection::Orthographic ? "orthographic" : "perspective"},
         {"fov_deg", c.fovYDeg},
         {"height_mm", c.heightMm},
-        {"zoom", c.zoom}};
+        {"zoom", c.zoom},
+        {"near_mm", c.nearMm}};
     if (c.view == View::None) {
         cam["eye"] = toJson3(c.eye);
         cam["look_at"] = toJson3(c.lookAt);
@@ -296,7 +303,8 @@ nlohmann::json toJson(const Scene& scene) {
     json light = {{"ambient", l.ambient},
                   {"diffuse", l.diffuse},
                   {"specular", l.specular},
-                  {"shininess", l.shininess}};
+                  {"shininess", l.shininess},
+                  {"attenuation_mm", l.attenuationMm}};
     if (l.direction != glm::dvec3(0.0)) light["direction"] = toJson3(l.direction);
     j["light"] = light;
 

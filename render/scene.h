@@ -73,12 +73,20 @@ struct CameraSpec {
     double fovYDeg = 30.0;              ///< perspective, vertical field of view, (0, 170)
     double heightMm = 0.0;              ///< orthographic image height; 0 = fit the entries
     double zoom = 1.0;                  ///< named views: > 1 moves closer
+    /// Rays start on the near plane, this many mm in front of the eye (along the view
+    /// direction), so an eye inside a wall sees past it; 0 = at the eye. A ray that starts inside
+    /// an entry shows a cut face there, as at a cut plane.
+    double nearMm = 0.0;
 };
 
 struct Light {
     /// Direction the light travels, world; zero = a headlight along each ray.
     glm::dvec3 direction{0.0};
     double ambient = 0.25, diffuse = 0.75, specular = 0.2, shininess = 24.0;
+    /// Headlight only: the diffuse and specular terms fall as 1 / (1 + (d / attenuationMm)^2)
+    /// with the hit's distance d in mm along the ray, so near walls are bright and far ones
+    /// dark; ambient does not fall. 0 = no attenuation.
+    double attenuationMm = 0.0;
 };
 
 struct Quality {
@@ -104,7 +112,8 @@ struct Scene {
 
 /// Parses and validates a scene document (format "cryoatlas-scene-1") against
 /// schema/scene.schema.json, then checks what a schema cannot (unit-length normals after
-/// normalising a non-zero vector, eye != lookAt, up not parallel to the view direction). Throws
+/// normalising a non-zero vector, eye != lookAt, up not parallel to the view direction, light
+/// attenuation only with a headlight). Throws
 /// InputError "<what>: <path>: <reason>" on the first problem.
 Scene sceneFromJson(const nlohmann::json& document, const std::string& what);
 /// The canonical JSON form (parsing it gives the same Scene).

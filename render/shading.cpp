@@ -23,7 +23,7 @@ double power(double x, double e) {
 }  // namespace
 
 glm::dvec3 shadePhong(const Light& light, const glm::dvec3& albedo, const glm::dvec3& n,
-                      const glm::dvec3& dir) {
+                      const glm::dvec3& dir, double distanceMm) {
     const glm::dvec3 l = glm::length(light.direction) > 0.0 ? -glm::normalize(light.direction) : -dir;
     const glm::dvec3 v = -dir;
     const double nl = glm::dot(n, l);
@@ -33,8 +33,13 @@ glm::dvec3 shadePhong(const Light& light, const glm::dvec3& albedo, const glm::d
         const glm::dvec3 r = 2.0 * nl * n - l;
         specular = power(std::max(0.0, glm::dot(r, v)), light.shininess);
     }
-    return glm::clamp(albedo * (light.ambient + light.diffuse * diffuse) +
-                          glm::dvec3(light.specular * specular),
+    double falloff = 1.0;
+    if (light.attenuationMm > 0.0) {
+        const double r = distanceMm / light.attenuationMm;
+        falloff = 1.0 / (1.0 + r * r);
+    }
+    return glm::clamp(albedo * (light.ambient + falloff * light.diffuse * diffuse) +
+                          glm::dvec3(falloff * light.specular * specular),
                       0.0, 1.0);
 }
 

@@ -176,6 +176,20 @@ render::Scene sceneFromOptions(const RenderRunOptions& o) {
             throw UsageError("--zoom " + text::formatNumber(*o.zoom) + ": valid: (0, 1e6]");
         cam.zoom = *o.zoom;
     }
+    if (o.nearMm) {
+        if (!(*o.nearMm >= 0.0 && *o.nearMm <= 1e9))
+            throw UsageError("--near " + text::formatNumber(*o.nearMm) +
+                             ": valid: 0 to 1e9 mm in front of the eye");
+        cam.nearMm = *o.nearMm;
+    }
+    if (o.attenuationMm) {
+        if (!(*o.attenuationMm >= 0.0 && *o.attenuationMm <= 1e9))
+            throw UsageError("--attenuation " + text::formatNumber(*o.attenuationMm) +
+                             ": valid: 0 (none) to 1e9 mm");
+        if (*o.attenuationMm > 0.0 && glm::length(scene.light.direction) > 0.0)
+            throw UsageError("--attenuation needs a headlight; the scene's light has a direction");
+        scene.light.attenuationMm = *o.attenuationMm;
+    }
 
     if (!o.size.empty()) std::tie(scene.image.width, scene.image.height) = parseSize(o.size);
     if (!o.background.empty()) scene.image.background = parseColour(o.background, "--background");

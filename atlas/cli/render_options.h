@@ -27,7 +27,7 @@ struct RenderRunOptions {
     bool noCuts = false;            ///< drop the scene's cuts
     std::string view, size, colour, projection, background;
     std::string eye, lookAt, up;
-    std::optional<double> fov, zoom, opacity;
+    std::optional<double> fov, zoom, opacity, nearMm, attenuationMm;
     std::optional<int> rays;
     std::optional<double> steps;
     bool blocky = false, noRefine = false;
