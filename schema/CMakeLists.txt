@@ -6,6 +6,7 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/recipe-1.schema.json CRYOATLAS_RECIPE1_SCH
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/entry.schema.json CRYOATLAS_ENTRY_SCHEMA)
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/scene.schema.json CRYOATLAS_SCENE_SCHEMA)
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/api.schema.json CRYOATLAS_API_SCHEMA)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/path.schema.json CRYOATLAS_PATH_SCHEMA)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/embedded_schemas.cpp.in ${_embedded} @ONLY)
 cryoatlas_module(schema
     catalog_schema.cpp
@@ -15,5 +16,5 @@ cryoatlas_module(schema
     ${_embedded}
 )
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS recipe.schema.json recipe-1.schema.json entry.schema.json
-    scene.schema.json api.schema.json)
+    scene.schema.json api.schema.json path.schema.json)
 target_link_libraries(cryoatlas_schema PUBLIC nlohmann_json::nlohmann_json)

@@ -1,6 +1,6 @@
 // The JSON Schemas of the documents users write: recipe.schema.json (format 2; format 1 in
-// recipe-1.schema.json, read only), entry.schema.json and scene.schema.json, embedded at build
-// time from the files in this folder.
+// recipe-1.schema.json, read only), entry.schema.json, scene.schema.json and path.schema.json,
+// embedded at build time from the files in this folder.
 #pragma once
 
 #include <string_view>
@@ -18,6 +18,9 @@ std::string_view entrySchema();
 /// schema/scene.schema.json: what to render and how (render/scene.h), format
 /// "cryoatlas-scene-1".
 std::string_view sceneSchema();
+/// schema/path.schema.json: a camera path for a fly-through (render/camera_path.h), format
+/// "cryoatlas-path-1".
+std::string_view pathSchema();
 /// schema/api.schema.json: the HTTP API's request bodies, one definition each (schema/api.md).
 std::string_view apiSchema();
 

@@ -1,15 +1,20 @@
-// cryoatlas render ATLAS --scene SCENE.json --out IMG.png [--aov depth,id,normal] [--json]
-// or, for quick looks, the same from flags: --entries liver,kidney_left --cut "z>120"
+// cryoatlas render ATLAS --scene SCENE.json --out IMG.png [--aov depth,id,normal] [--json];
+// a fly-through: --path PATH.json --out DIR/ writes DIR/frame_0000.png, ... (atlas/app/
+// fly_through.h); or, for quick looks, the same from flags: --entries liver,kidney_left --cut "z>120"
 // --view anterior --size 1024x768 ... Flags override the scene file's values. The work is in
 // atlas/app/render.h (shared with the API and the demo); this file wires the options, writes the
 // files and says what was done.
 #include <chrono>
 #include <cmath>
 
+#include "atlas/app/fly_through.h"
 #include "atlas/app/render.h"
 #include "atlas/cli/context.h"
 #include "atlas/cli/render_options.h"
+#include "atlas/core/error.h"
+#include "atlas/core/json_file.h"
 #include "atlas/core/text.h"
+#include "render/camera_path.h"
 
 namespace cryoatlas::cli {
 
@@ -34,6 +39,18 @@ std::string formatBytes(double b) {
 
 }  // namespace
 
+std::string pathText(const app::PathRender& r, const std::string& outDir) {
+    const std::string first = r.files.front().filename().string(),
+                      last = r.files.back().filename().string();
+    return "wrote " + std::to_string(r.files.size()) + " frame" + (r.files.size() == 1 ? "" : "s") +
+           " to " + outDir + " (" + first + (r.files.size() > 1 ? " .. " + last : "") + ")\n" +
+           std::to_string(r.width) + "x" + std::to_string(r.height) + ", " +
+           std::to_string(r.entries) + " entr" + (r.entries == 1 ? "y" : "ies") + ", a path of " +
+           text::formatNumber(std::round(10.0 * r.lengthMm) / 10.0) + " mm; read " +
+           formatBytes(double(r.gridBytesRead)) + " of grids; " +
+           formatSeconds(r.renderSeconds + r.writeSeconds);
+}
+
 std::string renderText(const app::SceneRender& r, const nlohmann::json& doc) {
     std::string files;
     for (const auto& f : doc["files"]) files += (files.empty() ? "" : ", ") + f.get<std::string>();
@@ -56,9 +73,14 @@ void addRenderCommand(CLI::App& app, Context& ctx) {
     cmd->add_option("--scene", o->scene, "scene file (schema/scene.schema.json)");
     cmd->add_option("--out,-o", o->out,
                     "image to write: .png (8-bit sRGB; also .tif, .jpg) or .exr (linear float); "
-                    "AOVs go beside it as NAME.depth.exr, NAME.id.png, NAME.normal.exr")
+                    "AOVs go beside it as NAME.depth.exr, NAME.id.png, NAME.normal.exr; with "
+                    "--path, the directory the frames go to")
         ->required();
     cmd->add_option("--aov", o->aovs, "extra images: any of depth,id,normal");
+    cmd->add_option("--path", o->path,
+                    "a fly-through: PATH.json (schema/path.schema.json), a polyline of eye "
+                    "points and a frame count; --out is then the directory the frames "
+                    "frame_0000.png, ... go to");
 
     const std::string sel = "Entries (replace the scene's)";
     listOption(cmd->add_option("--entries,-e", o->entries,
@@ -102,6 +124,13 @@ void addRenderCommand(CLI::App& app, Context& ctx) {
     cmd->add_option("--fov", o->fov, "vertical field of view in degrees (perspective)")
         ->group(look);
     cmd->add_option("--zoom", o->zoom, "named views: > 1 moves closer")->group(look);
+    cmd->add_option("--near", o->nearMm,
+                    "near plane, mm in front of the eye: rays start there (0: at the eye)")
+        ->group(look);
+    cmd->add_option("--attenuation", o->attenuationMm,
+                    "headlight fall-off distance in mm: light falls as 1 / (1 + (d / MM)^2) "
+                    "(0: none)")
+        ->group(look);
     cmd->add_option("--size", o->size, "image size WIDTHxHEIGHT, such as 1024x768")->group(look);
     cmd->add_option("--background", o->background, "background sRGB R,G,B, each 0..1")->group(look);
     cmd->add_option("--rays", o->rays, "rays per pixel: 1, 4, 9 or 16")->group(look);
@@ -120,6 +149,18 @@ void addRenderCommand(CLI::App& app, Context& ctx) {
     addCommonOptions(*cmd, ctx, true);
     cmd->callback([o, &ctx] {
         const auto t0 = std::chrono::steady_clock::now();
+        if (!o->path.empty()) {
+            if (!o->aovs.empty())
+                throw UsageError("--aov: a fly-through (--path) writes colour frames only");
+            const render::Scene scene = sceneFromOptions(*o);
+            const render::CameraPath path =
+                render::cameraPathFromJson(readJsonFile(o->path, "path"), o->path);
+            const store::Atlas atlas = store::Atlas::openForReading(o->atlas);
+            const app::PathRender r =
+                app::renderAtlasPath(atlas, scene, path, o->out, ctx.execution());
+            ctx.result(app::toJson(r), pathText(r, o->out));
+            return;
+        }
         checkRenderOutput(o->out);
         const render::Scene scene = sceneFromOptions(*o);
         const std::vector<render::Aov> aovs = render::parseAovs(o->aovs);

@@ -14,7 +14,8 @@ namespace cryoatlas::cli {
 struct RenderRunOptions {
     std::string atlas;
     std::string scene;  ///< SCENE.json, or empty for the default scene
-    std::string out;    ///< IMG.png / IMG.exr
+    std::string out;    ///< IMG.png / IMG.exr, or with `path` the frames' directory
+    std::string path;   ///< PATH.json (schema/path.schema.json): a fly-through, or empty
     std::string aovs;   ///< "depth,id,normal", any subset
     // Entry selection: given any of these, they replace the scene's entries (names first, then
     // one query made of the query options that are set).
