@@ -18,7 +18,9 @@
 #include <string>
 #include <vector>
 
+#include "atlas/core/error.h"
 #include "render/image_output.h"
+#include "render/shading.h"
 #include "render/ray_caster.h"
 #include "support/render_phantom.h"
 
@@ -701,6 +703,56 @@ TEST(RayCasterStability, CameraInsideAnObjectSeesACutFaceAtZero) {
             EXPECT_EQ(wrong, 0);
             EXPECT_NEAR(glm::length(raw - linearOf(kColourA)), 0.0, kColourTol);
         }
+}
+
+TEST(RayCasterStability, NearPlaneInsideAnObjectShowsACutFaceThereAndPastItSeesTheFarSide) {
+    // The eye 1 mm inside the sphere's surface, looking in: with a near plane the first hit is
+    // the cut face on that plane, not at the eye; with the plane past the sphere, nothing.
+    SpherePhantom& sp = standardPhantom();
+    const Geometry g = sp.phantom.geometry();
+    const glm::dvec3 c = worldOf(g, kCentre);
+    const double r = kRadius * g.spacing.x;
+    const glm::dvec3 eye = c - glm::dvec3(0.0, r - 1.0, 0.0);
+    const std::vector<RenderEntry> entries{entryOf(sp.phantom, sp.shape, 1, Kind::Colour)};
+    Scene s = perspectiveScene(eye, c, {0, 0, 1}, 20.0, 16);
+    s.camera.nearMm = 4.0;
+    const Camera cam(s.camera, entriesBounds(entries), 16, 16);
+    const RayHit h = traceRay(s, entries, cam.ray(8.0, 8.0));
+    ASSERT_TRUE(h.hit);
+    EXPECT_TRUE(h.cutFace);
+    EXPECT_NEAR(h.t, 4.0 / glm::dot(cam.ray(8.0, 8.0).dir, cam.forward()), 1e-9);
+    s.camera.nearMm = 2.0 * r + 2.0;
+    const Camera past(s.camera, entriesBounds(entries), 16, 16);
+    EXPECT_FALSE(traceRay(s, entries, past.ray(8.0, 8.0)).hit);
+    // Near 0 is the camera at the eye, as before: a cut face at t = 0.
+    s.camera.nearMm = 0.0;
+    const RayHit atEye = traceRay(s, entries, Camera(s.camera, {}, 16, 16).ray(8.0, 8.0));
+    EXPECT_TRUE(atEye.hit && atEye.cutFace);
+    EXPECT_EQ(atEye.t, 0.0);
+}
+
+TEST(RayCaster, AttenuatedHeadlightDarkensTheFartherSurface) {
+    SpherePhantom& sp = standardPhantom();
+    const Geometry g = sp.phantom.geometry();
+    const glm::dvec3 c = worldOf(g, kCentre);
+    EntryStyle flat;
+    flat.texture = false;
+    const std::vector<RenderEntry> entries{entryOf(sp.phantom, sp.shape, 1, Kind::Mask, flat)};
+    Scene s = perspectiveScene(c - glm::dvec3(0.0, 40.0, 0.0), c, {0, 0, 1}, 20.0, 16);
+    const Camera cam(s.camera, entriesBounds(entries), 16, 16);
+    const Ray ray = cam.ray(8.0, 8.0);
+    const RayHit plain = traceRay(s, entries, ray);
+    ASSERT_TRUE(plain.hit);
+    s.light.attenuationMm = 10.0;
+    const RayHit dim = traceRay(s, entries, ray);
+    ASSERT_TRUE(dim.hit);
+    EXPECT_EQ(dim.t, plain.t);
+    for (int k = 0; k < 3; ++k) EXPECT_LT(dim.colour[k], plain.colour[k]);
+    // Exactly the shading at the hit's distance from the eye.
+    EXPECT_EQ(dim.colour, shadePhong(s.light, glm::dvec3(srgbToLinear(0.8)), plain.normal,
+                                     ray.dir, plain.t));
+    s.light.attenuationMm = -1.0;
+    EXPECT_THROW(traceRay(s, entries, ray), InputError);
 }
 
 TEST(RayCasterStability, CameraOutsideTheVolumeLookingAwaySeesNothing) {

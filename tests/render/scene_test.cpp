@@ -36,7 +36,7 @@ json full() {
       ],
       "cuts": ["z>120", {"point": [1, 2, 3], "normal": [0, 2, 0]}, "x < -10.5"],
       "camera": {"projection": "orthographic", "view": "left", "fov_deg": 40, "height_mm": 250,
-                 "zoom": 1.5},
+                 "zoom": 1.5, "near_mm": 2.5},
       "light": {"direction": [0, 3, -4], "ambient": 0.1, "diffuse": 0.8, "specular": 0.3,
                 "shininess": 50},
       "quality": {"rays_per_pixel": 4, "steps_per_voxel": 4, "refine": false, "mode": "blocky"},
@@ -70,6 +70,8 @@ void expectSameScene(const Scene& a, const Scene& b) {
     EXPECT_EQ(a.camera.fovYDeg, b.camera.fovYDeg);
     EXPECT_EQ(a.camera.heightMm, b.camera.heightMm);
     EXPECT_EQ(a.camera.zoom, b.camera.zoom);
+    EXPECT_EQ(a.camera.nearMm, b.camera.nearMm);
+    EXPECT_EQ(a.light.attenuationMm, b.light.attenuationMm);
     EXPECT_EQ(a.light.direction, b.light.direction);
     EXPECT_EQ(a.light.ambient, b.light.ambient);
     EXPECT_EQ(a.light.diffuse, b.light.diffuse);
@@ -186,6 +188,27 @@ TEST(Scene, FullDocumentParsesEveryField) {
     EXPECT_EQ(s.image.width, 1024);
     EXPECT_EQ(s.image.height, 768);
     EXPECT_EQ(s.image.background, glm::dvec3(0.1, 0.2, 0.3));
+}
+
+TEST(Scene, NearPlaneAndHeadlightAttenuation) {
+    // Absent: 0, which renders as before.
+    const Scene plain = sceneFromJson(minimal(), "scene.json");
+    EXPECT_EQ(plain.camera.nearMm, 0.0);
+    EXPECT_EQ(plain.light.attenuationMm, 0.0);
+    json doc = minimal();
+    doc["camera"] = {{"eye", {1, 2, 3}}, {"look_at", {4, 5, 6}}, {"near_mm", 1.5}};
+    doc["light"] = {{"ambient", 0.05}, {"attenuation_mm", 12}};
+    const Scene s = sceneFromJson(doc, "scene.json");
+    EXPECT_EQ(s.camera.nearMm, 1.5);
+    EXPECT_EQ(s.light.attenuationMm, 12.0);
+    EXPECT_EQ(s.light.direction, glm::dvec3(0.0));
+    const json canonical = toJson(s);
+    EXPECT_EQ(canonical["camera"]["near_mm"], 1.5);
+    EXPECT_EQ(canonical["light"]["attenuation_mm"], 12.0);
+    expectSameScene(s, sceneFromJson(canonical, "canonical"));
+    // Zero attenuation goes with a directional light (it is the default).
+    doc["light"] = {{"direction", {0, 1, 0}}, {"attenuation_mm", 0}};
+    EXPECT_NO_THROW(sceneFromJson(doc, "scene.json"));
 }
 
 TEST(Scene, EyeAndLookAtGiveAnExplicitCamera) {
@@ -384,6 +407,13 @@ TEST(Scene, EveryBadValueNamesItsField) {
         {"height negative", {{"camera", {{"height_mm", -1}}}}, "height_mm"},
         {"zoom 0", {{"camera", {{"zoom", 0}}}}, "zoom"},
         {"zoom huge", {{"camera", {{"zoom", 1e300}}}}, "zoom"},
+        {"near negative", {{"camera", {{"near_mm", -1}}}}, "near_mm"},
+        {"near text", {{"camera", {{"near_mm", "2"}}}}, "near_mm"},
+        {"attenuation negative",
+         {{"light", {{"direction", nullptr}, {"attenuation_mm", -5}}}},
+         "attenuation_mm"},
+        {"attenuation with a direction", {{"light", {{"attenuation_mm", 5}}}},
+         "light.attenuation_mm"},
         {"light zero", {{"light", {{"direction", {0, 0, 0}}}}}, "light.direction"},
         {"ambient", {{"light", {{"ambient", 2}}}}, "ambient"},
         {"shininess", {{"light", {{"shininess", 0}}}}, "shininess"},
