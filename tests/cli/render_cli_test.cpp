@@ -1,7 +1,8 @@
 // `cryoatlas render` as a teacher uses it, on the demo's atlas: the example scenes render (small),
 // their files and --json report are complete, flags override a scene, an entry left out of a
 // scene leaves no pixel, bad input gives one error line and changes nothing, and rendering one
-// entry reads only that entry's grid (<= 10% of the atlas's grid bytes).
+// entry reads only that entry's grid (<= 10% of the atlas's grid bytes); a fly-through (--path)
+// writes numbered frames that differ, reads the grids once, and bad paths write nothing.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -289,6 +290,106 @@ TEST_F(RenderCli, OneEntryReadsOnlyItsGrid) {
     EXPECT_LT(j["sourceBytesTouched"].get<double>(), 0.10 * j["sourceBytes"].get<double>());
     ASSERT_EQ(j["sources"].size(), 1u);
     EXPECT_EQ(j["sources"][0]["mapped"], true);
+}
+
+TEST_F(RenderCli, APathRendersNumberedFramesThatDiffer) {
+    const fs::path path = fs::path(CRYOATLAS_SOURCE_DIR) / "examples" / "phantom" / "endoscopy.path.json";
+    ASSERT_TRUE(fs::exists(path));
+    // The shipped path, shortened to 3 frames of 64x64.
+    nlohmann::json doc = nlohmann::json::parse(std::ifstream(path));
+    doc["frames"] = 3;
+    const fs::path shortPath = dir->path() / "short.path.json";
+    writeFile(shortPath, doc.dump());
+    const fs::path frames = dir->path() / "frames";  // made by render
+    const nlohmann::json j = json("render " + atlas() + " --scene " + q(scene("endoscopy")) +
+                                  " --path " + q(shortPath) + " --size 64x64 --out " +
+                                  q(frames.string() + "/"));
+    ASSERT_TRUE(j.is_object());
+    ASSERT_EQ(j["files"].size(), 3u);
+    ASSERT_EQ(j["frames"].size(), 3u);
+    EXPECT_GT(j["lengthMm"].get<double>(), 10.0);
+    EXPECT_EQ(j["rays"].get<int64_t>(), 3 * 64 * 64);
+    std::vector<std::vector<uint8_t>> images;
+    for (int i = 0; i < 3; ++i) {
+        const fs::path f = frames / ("frame_000" + std::to_string(i) + ".png");
+        EXPECT_EQ(j["files"][i], f.string());
+        ASSERT_TRUE(fs::exists(f)) << f;
+        int w = 0, h = 0;
+        images.push_back(readRgb(f, w, h));
+        EXPECT_EQ(w, 64);
+        EXPECT_EQ(h, 64);
+    }
+    EXPECT_FALSE(images[0] == images[1]);
+    EXPECT_FALSE(images[1] == images[2]);
+    // Nothing else is left in the directory (no probe, no partial frame).
+    int count = 0;
+    for ([[maybe_unused]] const auto& e : fs::directory_iterator(frames)) ++count;
+    EXPECT_EQ(count, 3);
+    // The grids are read once for all the frames: as much as one frame reads.
+    const nlohmann::json one = json("render " + atlas() + " --scene " + q(scene("endoscopy")) +
+                                    " --size 16x16 --out " + q(dir->path() / "one_frame.png"));
+    EXPECT_EQ(j["gridBytesRead"], one["gridBytesRead"]);
+    // The text form names the frames.
+    const RunResult r = cli("render " + atlas() + " --scene " + q(scene("endoscopy")) + " --path " +
+                            q(shortPath) + " --size 16x16 --out " + q(frames));
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("wrote 3 frames"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("frame_0002.png"), std::string::npos) << r.out;
+}
+
+TEST_F(RenderCli, BadPathsGiveOneErrorLineAndWriteNothing) {
+    const auto write = [&](const std::string& name, const std::string& text) {
+        writeFile(dir->path() / name, text);
+        return q(dir->path() / name);
+    };
+    const std::string onePoint =
+        write("one.path.json", R"({"format": "cryoatlas-path-1", "points": [[1, 2, 3]], "frames": 3})");
+    const std::string still = write(
+        "still.path.json",
+        R"({"format": "cryoatlas-path-1", "points": [[1, 2, 3], [1, 2, 3]], "frames": 3})");
+    const std::string noFrames = write(
+        "none.path.json",
+        R"({"format": "cryoatlas-path-1", "points": [[1, 2, 3], [4, 5, 6]], "frames": 0})");
+    const std::string good = write(
+        "good.path.json",
+        R"({"format": "cryoatlas-path-1", "points": [[12, -24, -17], [20, -26, -17]], "frames": 2})");
+    const std::string broken = write("broken.path.json", "{\"format\": ");
+    writeFile(dir->path() / "a_file", "x");
+    const fs::path out = dir->path() / "bad_frames";
+    const std::string base = "render " + atlas() + " --scene " + q(scene("endoscopy")) +
+                             " --size 16x16 --path ";
+    struct Case {
+        std::string args;
+        int status;
+        std::string says;
+    };
+    const std::vector<Case> cases = {
+        {onePoint + " --out " + q(out), 1, "points"},
+        {still + " --out " + q(out), 1, "every point is the same"},
+        {noFrames + " --out " + q(out), 1, "frames"},
+        {broken + " --out " + q(out), 1, "not valid JSON"},
+        {q(dir->path() / "nothere.path.json") + " --out " + q(out), 1, "nothere.path.json"},
+        {good + " --out " + q(dir->path() / "a_file"), 2, "not a directory"},
+        {good + " --out " + q(dir->path() / "no" / "such" / "dir"), 2, "does not exist"},
+        {good + " --aov depth --out " + q(out), 2, "--aov"},
+    };
+    for (const auto& c : cases) {
+        SCOPED_TRACE(c.args);
+        const RunResult r = cli(base + c.args);
+        EXPECT_EQ(r.status, c.status) << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+        EXPECT_EQ(r.err.rfind("cryoatlas: error: ", 0), 0u) << r.err;
+        EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
+        EXPECT_TRUE(r.out.empty()) << r.out;
+        EXPECT_FALSE(fs::exists(out));
+    }
+    // A frame that cannot be rendered (a scene value the renderer refuses) leaves no frame.
+    const fs::path keep = dir->path() / "kept_frames";
+    fs::create_directory(keep);
+    const RunResult r = cli("render " + atlas() + " --entries nosuch --path " + good + " --out " +
+                            q(keep));
+    EXPECT_EQ(r.status, 1) << r.err;
+    EXPECT_TRUE(fs::is_empty(keep));
 }
 
 TEST_F(RenderCli, BadInputGivesOneErrorLineAndChangesNothing) {
