@@ -106,7 +106,12 @@ std::vector<PathPose> samplePath(const std::vector<glm::dvec3>& points, int fram
         p.eye = f == frames - 1 && frames > 1 ? points.back()
                                               : g.a + g.dir * std::clamp(sf - g.s0, 0.0, g.len);
         p.up = squareTo(upHint, p.forward);
-        if (p.up == glm::dvec3(0.0) && !poses.empty()) p.up = squareTo(poses.back().up, p.forward);
+        if (p.up == glm::dvec3(0.0) && !poses.empty()) {
+            // As if the camera had pitched onto the new tangent: the last up, or, where the
+            // path turns onto that very up, the way the camera was looking turned back.
+            p.up = squareTo(poses.back().up, p.forward);
+            if (p.up == glm::dvec3(0.0)) p.up = squareTo(-poses.back().forward, p.forward);
+        }
         if (p.up == glm::dvec3(0.0)) {
             // The world axis least aligned with the tangent.
             int axis = 0;

@@ -3,8 +3,10 @@
 // evenly spaced by arc length, so the camera moves at a constant speed however unevenly the
 // points were placed; each frame looks along the segment it lies on (a polyline's tangent), with
 // the scene camera's up made square to it (Gram-Schmidt). Where the tangent is parallel to that
-// up, the previous frame's up is kept (no flip in mid-flight), or, on the first frame, the world
-// axis least aligned with the tangent stands in.
+// up, the previous frame's up is kept (square to the new tangent), or, where the path turns onto
+// that very up, the previous view direction reversed (as a camera pitching up would have it), so
+// nothing spins in mid-flight; on the first frame the world axis least aligned with the tangent
+// stands in.
 #pragma once
 
 #include <string>
