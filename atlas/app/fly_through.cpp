@@ -24,21 +24,21 @@ void prepareDirectory(const fs::path& given) {
     if (!fs::exists(dir, ec)) {
         const fs::path parent = dir.parent_path();
         if (!parent.empty() && !fs::is_directory(parent, ec))
-            throw UsageError("--out '" + dir.string() + "': the directory " + parent.string() +
-                             " does not exist");
+            throw UsageError("the frames' directory '" + dir.string() + "': its parent " +
+                             parent.string() + " does not exist", "out");
         if (!fs::create_directory(dir, ec) || ec)
-            throw UsageError("--out '" + dir.string() + "': cannot make the directory (" +
-                             ec.message() + ")");
+            throw UsageError("the frames' directory '" + dir.string() + "' cannot be made (" +
+                             ec.message() + ")", "out");
     } else if (!fs::is_directory(dir, ec)) {
-        throw UsageError("--out '" + dir.string() +
-                         "': is not a directory; with --path, --out names the directory the "
-                         "frames go to");
+        throw UsageError("'" + dir.string() +
+                         "' is not a directory; a fly-through's output names the directory its "
+                         "frames go to", "out");
     }
     const fs::path probe = dir / ".cryoatlas-write-probe";
     {
         std::ofstream out(probe);
         if (!out || !(out << "x") || !(out.flush()))
-            throw UsageError("--out '" + dir.string() + "': the directory is not writable");
+            throw UsageError("the frames' directory '" + dir.string() + "' is not writable", "out");
     }
     fs::remove(probe, ec);
 }
