@@ -343,8 +343,9 @@ TEST_F(ApiTest, BadInputIsOneJsonErrorAndChangesNothing) {
         ASSERT_TRUE(e.is_object()) << r->body;
         EXPECT_EQ(e["status"], k.status);
         EXPECT_NE(e.value("error", "").find(k.mentions), std::string::npos) << r->body;
-        if (k.mentions == "radius")  // the schema's complaint points into the request
+        if (k.mentions == "radius") {  // the schema's complaint points into the request
             EXPECT_EQ(e.value("field", ""), "/recipe/steps/" + std::to_string(recipe["steps"].size()) + "/radius");
+        }
     }
     // A body over the limit.
     const std::string huge(17u << 20, 'x');
