@@ -80,12 +80,11 @@ json parseOut(const test::RunResult& r, const std::string& what) {
 
 size_t lineCount(const std::string& s) { return size_t(std::count(s.begin(), s.end(), '\n')); }
 
-void expectOneErrorLine(const test::RunResult& r, const std::string& mentions) {
+/// A refusal: a non-zero status that is no crash, and one error line that mentions `mentions`.
+void expectRefused(const test::RunResult& r, const std::string& mentions) {
     EXPECT_NE(r.status, 0) << r.err;
     EXPECT_LT(r.status, 128) << "crashed: " << r.err;
-    EXPECT_EQ(lineCount(r.err), 1u) << r.err;
-    EXPECT_EQ(r.err.rfind("cryoatlas: error: ", 0), 0u) << r.err;
-    EXPECT_NE(r.err.find(mentions), std::string::npos) << "expected '" << mentions << "' in: " << r.err;
+    test::expectOneErrorLine(r, mentions);
 }
 
 /// Every file under objects/ (temp files included) with its size, and its bytes' checksum so
@@ -588,7 +587,7 @@ TEST_F(AtlasReliability, CorruptMaskBlobIsNamedByVerifyAndReplay) {
 
     auto r = runCli("verify " + q(atlas), t.path());
     EXPECT_EQ(r.status, 3) << r.out << r.err;
-    expectOneErrorLine(r, "problem");
+    expectRefused(r, "problem");
     const auto lines = damagedLines(r.out);
     ASSERT_FALSE(lines.empty()) << r.out;
     for (const auto& l : lines) EXPECT_NE(l.find("liver@1"), std::string::npos) << l;
@@ -610,7 +609,7 @@ TEST_F(AtlasReliability, CorruptMaskBlobIsNamedByVerifyAndReplay) {
     // Replay of the damaged version: exit 3, and the damage named.
     r = runCli("replay " + q(atlas) + " liver@1 --json --quiet", t.path());
     EXPECT_EQ(r.status, 3) << r.out << r.err;
-    expectOneErrorLine(r, "did not reproduce");
+    expectRefused(r, "did not reproduce");
     const json rep = parseOut(r, "replay --json");
     ASSERT_EQ(rep["versions"].size(), 1u) << rep.dump(2);
     EXPECT_FALSE(rep["versions"][0]["matched"].get<bool>()) << rep.dump(2);
@@ -635,7 +634,7 @@ TEST_F(AtlasReliability, MissingBlobsAreNamedByVerify) {
 
     auto r = runCli("verify " + q(atlas), t.path());
     EXPECT_EQ(r.status, 3) << r.out << r.err;
-    expectOneErrorLine(r, "problem");
+    expectRefused(r, "problem");
     auto lines = damagedLines(r.out);
     ASSERT_EQ(lines.size(), 1u) << r.out;
     EXPECT_NE(lines[0].find("kidney_left@1"), std::string::npos) << lines[0];
@@ -646,7 +645,7 @@ TEST_F(AtlasReliability, MissingBlobsAreNamedByVerify) {
     // Its recipe still reproduces the recorded hash, but the version as stored is gone.
     r = runCli("replay " + q(atlas) + " kidney_left@1 --json --quiet", t.path());
     EXPECT_EQ(r.status, 3) << r.out << r.err;
-    expectOneErrorLine(r, "did not reproduce");
+    expectRefused(r, "did not reproduce");
     const json rep = parseOut(r, "replay --json");
     ASSERT_EQ(rep["versions"].size(), 1u) << rep.dump(2);
     EXPECT_NE(rep["versions"][0].value("error", "").find("is missing"), std::string::npos)
@@ -669,10 +668,10 @@ TEST_F(AtlasReliability, MissingBlobsAreNamedByVerify) {
         << r.out;
     const fs::path recipe = writeJson(t / "liver.json", recipeVariant("liver", 7));
     r = runCli("commit " + q(atlas) + " --recipe " + q(recipe) + " --name liver --quiet", t.path());
-    expectOneErrorLine(r, rgbBlob.substr(0, 12));
+    expectRefused(r, rgbBlob.substr(0, 12));
     r = runCli("replay " + q(atlas) + " liver@2 --quiet", t.path());
     EXPECT_EQ(r.status, 3) << r.out << r.err;
-    expectOneErrorLine(r, "did not reproduce");
+    expectRefused(r, "did not reproduce");
     EXPECT_TRUE(snapshot(atlas, t.path()) == before) << "a failed command changed the atlas";
     std::printf("[bad input] missing blobs: %.1f s\n", secondsSince(t0));
 }
@@ -706,7 +705,7 @@ TEST_F(AtlasReliability, TruncatedCatalogGivesOneClearError) {
         for (const std::string& c : commands) {
             SCOPED_TRACE("atlas.db cut to " + std::to_string(bytes.size()) + " bytes: " + c);
             const auto r = runCli(c, t.path());
-            expectOneErrorLine(r, "atlas");
+            expectRefused(r, "atlas");
             EXPECT_EQ(test::readFile(db), bytes) << "the damaged catalog was written to";
             EXPECT_EQ(objectFiles(atlas), objects);
         }
@@ -755,7 +754,7 @@ TEST_F(AtlasReliability, RecipesThatCannotRunChangeNothing) {
                                   " --name liver -m 'must not land' --quiet",
                               t.path());
         EXPECT_EQ(r.status, c.status) << r.err;
-        expectOneErrorLine(r, c.mentions);
+        expectRefused(r, c.mentions);
         if (c.label.find("schema") != std::string::npos) {
             // The schema's own message, at the path of the offending value.
             EXPECT_NE(r.err.find("bad.recipe.json"), std::string::npos) << r.err;
@@ -771,9 +770,9 @@ TEST_F(AtlasReliability, RecipesThatCannotRunChangeNothing) {
     test::writeFile(t / "cut.json", base.dump().substr(0, 40));
     auto r = runCli("commit " + q(atlas) + " --recipe " + q(t / "cut.json") + " --name liver", t.path());
     EXPECT_EQ(r.status, 1);
-    expectOneErrorLine(r, "not valid JSON");
+    expectRefused(r, "not valid JSON");
     r = runCli("commit " + q(atlas) + " --recipe " + q(t / "none.json") + " --name liver", t.path());
-    expectOneErrorLine(r, "none.json");
+    expectRefused(r, "none.json");
     EXPECT_TRUE(snapshot(atlas, t.path()) == before);
     std::printf("[bad input] %zu bad recipes: %.1f s\n", cases.size() + 2, secondsSince(t0));
 }
@@ -807,7 +806,7 @@ TEST_F(AtlasReliability, InvalidNamesAndOntologyIdsAreRefusedBeforeAnyWork) {
         SCOPED_TRACE(c.args);
         const auto r = runCli(c.args + " --quiet", t.path());
         EXPECT_TRUE(r.status == 1 || r.status == 2) << r.status << " " << r.err;
-        expectOneErrorLine(r, c.mentions);
+        expectRefused(r, c.mentions);
         EXPECT_EQ(r.err.find("no source"), std::string::npos) << "the recipe ran first: " << r.err;
         EXPECT_TRUE(snapshot(atlas, t.path()) == before) << "a refused commit changed the atlas";
     }
@@ -847,7 +846,7 @@ TEST_F(AtlasReliability, ExpectVersionOnDeletedEntryAndRemovingUnknownEntries) {
         SCOPED_TRACE(c.args);
         const auto r = runCli(c.args + " --quiet", t.path());
         EXPECT_EQ(r.status, c.status) << r.err;
-        expectOneErrorLine(r, c.mentions);
+        expectRefused(r, c.mentions);
         EXPECT_TRUE(snapshot(atlas, t.path()) == before) << "a refused command changed the atlas";
     }
     // The conflicts were about the version, not the entry being deleted: on top of the tombstone

@@ -29,11 +29,10 @@ std::map<std::string, std::string> snapshot(const fs::path& atlas) {
     return files;
 }
 
-void expectOneErrorLine(const RunResult& r, const std::vector<std::string>& mentions) {
+/// Bad input (status 1): one error line that mentions every one of `mentions`.
+void expectInputError(const RunResult& r, const std::vector<std::string>& mentions) {
     EXPECT_EQ(r.status, 1) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_EQ(r.err.rfind("cryoatlas: error: ", 0), 0u) << r.err;
-    for (const std::string& m : mentions) EXPECT_NE(r.err.find(m), std::string::npos) << m << ": " << r.err;
+    for (const std::string& m : mentions) test::expectOneErrorLine(r, m);
 }
 
 class RecipeStepsCli : public DemoAtlasSuite {
@@ -83,7 +82,7 @@ TEST_F(RecipeStepsCli, ThresholdFillKeepPaintCommitsAndReplays) {
     EXPECT_EQ(text.status, 0) << text.err;
     EXPECT_NE(text.out.find("[1] fill-holes 3-D"), std::string::npos) << text.out;
     EXPECT_NE(text.out.find("stopped after steps[1] of 5"), std::string::npos) << text.out;
-    expectOneErrorLine(cli("segment " + atlas() + " --recipe " + q(recipe) + " --until 5"),
+    expectInputError(cli("segment " + atlas() + " --recipe " + q(recipe) + " --until 5"),
                        {"cannot run until steps[5]"});
 
     const nlohmann::json c = json("commit " + atlas() + " --recipe " + q(recipe) +
@@ -189,7 +188,7 @@ TEST_F(RecipeStepsCli, BadStepListsAreRefusedWithOneLineAndChangeNothing) {
         SCOPED_TRACE(c.label);
         const fs::path p = write("bad.recipe.json", c.recipe);
         const RunResult r = cli("commit " + atlas() + " --recipe " + q(p) + " --name liver -m 'must not land'");
-        expectOneErrorLine(r, c.mentions);
+        expectInputError(r, c.mentions);
         EXPECT_NE(r.err.find("steps"), std::string::npos) << r.err;
         EXPECT_TRUE(snapshot(atlasDir()) == before) << "a refused commit changed the atlas";
     }

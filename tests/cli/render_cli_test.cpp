@@ -377,9 +377,7 @@ TEST_F(RenderCli, BadPathsGiveOneErrorLineAndWriteNothing) {
         SCOPED_TRACE(c.args);
         const RunResult r = cli(base + c.args);
         EXPECT_EQ(r.status, c.status) << r.err;
-        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-        EXPECT_EQ(r.err.rfind("cryoatlas: error: ", 0), 0u) << r.err;
-        EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
+        test::expectOneErrorLine(r, c.says);
         EXPECT_TRUE(r.out.empty()) << r.out;
         EXPECT_FALSE(fs::exists(out));
     }
@@ -437,9 +435,7 @@ TEST_F(RenderCli, BadInputGivesOneErrorLineAndChangesNothing) {
         SCOPED_TRACE(c.args);
         const RunResult r = cli("render " + q(copy) + " " + c.args);
         EXPECT_EQ(r.status, c.status) << r.err;
-        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-        EXPECT_EQ(r.err.rfind("cryoatlas: error: ", 0), 0u) << r.err;
-        EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
+        test::expectOneErrorLine(r, c.says);
         EXPECT_TRUE(r.out.empty()) << r.out;
         EXPECT_FALSE(fs::exists(out));
     }

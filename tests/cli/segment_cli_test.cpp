@@ -61,11 +61,7 @@ protected:
 test::TempDir* SegmentCli::dir = nullptr;
 std::string SegmentCli::rgbHash;
 
-void expectOneErrorLine(const test::RunResult& r, const std::string& mentions) {
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_EQ(r.err.rfind("cryoatlas: error: ", 0), 0u) << r.err;
-    EXPECT_NE(r.err.find(mentions), std::string::npos) << r.err;
-}
+using test::expectOneErrorLine;
 
 TEST_F(SegmentCli, SampleFitSegmentIsDeterministic) {
     // The suite's two outlines again, into a file of this test's own.

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -83,6 +84,13 @@ inline RunResult runCli(const std::string& args, const fs::path& scratch) {
     r.out = readFile(out);
     r.err = readFile(err);
     return r;
+}
+
+/// A refused command's stderr: one line, "cryoatlas: error: ...", that mentions `mentions`.
+inline void expectOneErrorLine(const RunResult& r, const std::string& mentions) {
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.err.rfind("cryoatlas: error: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(mentions), std::string::npos) << r.err;
 }
 
 }  // namespace cryoatlas::test
