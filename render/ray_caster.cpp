@@ -628,93 +628,130 @@ RayHit traceRay(const Scene& scene, const std::vector<RenderEntry>& entries, con
     return out;
 }
 
+Dims2 passSize(RenderPass pass, int width, int height) {
+    if (pass != RenderPass::Coarse) return {width, height};
+    return {(width + kCoarseStride - 1) / kCoarseStride, (height + kCoarseStride - 1) / kCoarseStride};
+}
+
 RenderResult renderScene(const Scene& scene, const std::vector<RenderEntry>& entries, bool threaded,
-                         const Progress* progress) {
+                         const Progress* progress, RenderPass pass, const RenderImage* coarse) {
     using Clock = std::chrono::steady_clock;
     const auto start = Clock::now();
     const Context ctx = makeContext(scene, entries);
     const int w = scene.image.width, h = scene.image.height;
+    const Dims2 coarseSize = passSize(RenderPass::Coarse, w, h);
+    if (pass == RenderPass::Rest &&
+        (!coarse || coarse->width != coarseSize.width || coarse->height != coarseSize.height))
+        throw UsageError("the rest pass of a frame needs the coarse pass of the same frame");
     const Camera camera(scene.camera, entriesBounds(entries), w, h);
+    const Dims2 size = passSize(pass, w, h);
     RenderImage img;
-    img.width = w;
-    img.height = h;
-    img.rgb.assign(size_t(w) * h * 3, 0.0f);
-    img.depth.assign(size_t(w) * h, 0.0f);
-    img.id.assign(size_t(w) * h, 0u);
-    img.normal.assign(size_t(w) * h * 3, 0.0f);
-    img.cutFace.assign(size_t(w) * h, 0u);
+    img.width = size.width;
+    img.height = size.height;
+    const size_t pixels = size_t(size.width) * size.height;
+    img.rgb.assign(pixels * 3, 0.0f);
+    img.depth.assign(pixels, 0.0f);
+    img.id.assign(pixels, 0u);
+    img.normal.assign(pixels * 3, 0.0f);
+    img.cutFace.assign(pixels, 0u);
     const int side = int(std::lround(std::sqrt(double(scene.quality.raysPerPixel))));
     const glm::dvec3 background = decodeSrgb(scene.image.background);
-    std::vector<Counters> rowCounters(static_cast<size_t>(h));
+    std::vector<Counters> rowCounters(static_cast<size_t>(size.height));
+    std::vector<int64_t> rowPixels(static_cast<size_t>(size.height), 0);
     const auto prepared = Clock::now();
+
+    // Pixel (x, y) of the frame into pixel p of img: a pure function of the scene.
+    const auto tracePixel = [&](int x, int y, size_t p, Counters& n, Scratch& scratch,
+                                std::vector<Hit>& fronts) {
+        glm::dvec3 sum(0.0);
+        fronts.clear();
+        for (int sy = 0; sy < side; ++sy)
+            for (int sx = 0; sx < side; ++sx) {
+                const Ray ray = camera.ray(x + (sx + 0.5) / side, y + (sy + 0.5) / side);
+                const std::vector<Hit>& hits = traceHits(ctx, ray, n, scratch);
+                glm::dvec3 c(0.0);
+                double transmitted = 1.0;
+                for (const Hit& hit : hits) {
+                    const double a = hit.entry->style.opacity;
+                    c += transmitted * a * hit.colour;
+                    transmitted *= 1.0 - a;
+                }
+                sum += c + transmitted * background;
+                if (!hits.empty()) fronts.push_back(hits.front());
+            }
+        const glm::dvec3 colour = sum / double(side * side);
+        for (int c = 0; c < 3; ++c) img.rgb[3 * p + c] = float(std::clamp(colour[c], 0.0, 1.0));
+        if (fronts.empty()) return;
+        // AOVs: the entry most rays of the pixel hit first (ties: lower id).
+        int bestId = 0, bestCount = 0;
+        for (const Hit& f : fronts) {
+            int count = 0;
+            for (const Hit& g : fronts) count += g.entry->id == f.entry->id;
+            if (count > bestCount || (count == bestCount && f.entry->id < bestId)) {
+                bestCount = count;
+                bestId = f.entry->id;
+            }
+        }
+        double depth = 0.0;
+        glm::dvec3 normal(0.0);
+        int cuts = 0;
+        for (const Hit& f : fronts)
+            if (f.entry->id == bestId) {
+                depth += f.t;
+                normal += f.normal;
+                cuts += f.cutFace;
+            }
+        img.id[p] = uint32_t(bestId);
+        img.depth[p] = float(depth / bestCount);
+        const double len = glm::length(normal);
+        if (len > 0.0)
+            for (int c = 0; c < 3; ++c) img.normal[3 * p + c] = float(normal[c] / len);
+        img.cutFace[p] = uint8_t(2 * cuts > bestCount);
+    };
+    // The rest pass takes the coarse pass's pixels as they are: they are the same pure function.
+    const auto copyCoarsePixel = [&](size_t from, size_t p) {
+        for (int c = 0; c < 3; ++c) {
+            img.rgb[3 * p + c] = coarse->rgb[3 * from + c];
+            img.normal[3 * p + c] = coarse->normal[3 * from + c];
+        }
+        img.depth[p] = coarse->depth[from];
+        img.id[p] = coarse->id[from];
+        img.cutFace[p] = coarse->cutFace[from];
+    };
 
     const auto renderRows = [&](int y0, int y1) {
         std::vector<Hit> fronts;
         Scratch scratch;
-        for (int y = y0; y < y1; ++y) {
-            Counters& n = rowCounters[size_t(y)];
-            for (int x = 0; x < w; ++x) {
+        for (int row = y0; row < y1; ++row) {
+            Counters& n = rowCounters[size_t(row)];
+            const int y = pass == RenderPass::Coarse ? row * kCoarseStride : row;
+            for (int col = 0; col < size.width; ++col) {
                 // Every 16 pixels: a superseded frame stops within milliseconds even when a row
                 // of many rays per pixel takes tens of them.
-                if (progress && x % 16 == 0) progress->checkCancelled();
-                glm::dvec3 sum(0.0);
-                fronts.clear();
-                for (int sy = 0; sy < side; ++sy)
-                    for (int sx = 0; sx < side; ++sx) {
-                        const Ray ray = camera.ray(x + (sx + 0.5) / side, y + (sy + 0.5) / side);
-                        const std::vector<Hit>& hits = traceHits(ctx, ray, n, scratch);
-                        glm::dvec3 c(0.0);
-                        double transmitted = 1.0;
-                        for (const Hit& hit : hits) {
-                            const double a = hit.entry->style.opacity;
-                            c += transmitted * a * hit.colour;
-                            transmitted *= 1.0 - a;
-                        }
-                        sum += c + transmitted * background;
-                        if (!hits.empty()) fronts.push_back(hits.front());
-                    }
-                const size_t p = size_t(y) * w + x;
-                const glm::dvec3 colour = sum / double(side * side);
-                for (int c = 0; c < 3; ++c) img.rgb[3 * p + c] = float(std::clamp(colour[c], 0.0, 1.0));
-                if (fronts.empty()) continue;
-                // AOVs: the entry most rays of the pixel hit first (ties: lower id).
-                int bestId = 0, bestCount = 0;
-                for (const Hit& f : fronts) {
-                    int count = 0;
-                    for (const Hit& g : fronts) count += g.entry->id == f.entry->id;
-                    if (count > bestCount || (count == bestCount && f.entry->id < bestId)) {
-                        bestCount = count;
-                        bestId = f.entry->id;
-                    }
+                if (progress && col % 16 == 0) progress->checkCancelled();
+                const int x = pass == RenderPass::Coarse ? col * kCoarseStride : col;
+                const size_t p = size_t(row) * size.width + col;
+                if (pass == RenderPass::Rest && x % kCoarseStride == 0 && y % kCoarseStride == 0) {
+                    copyCoarsePixel(size_t(y / kCoarseStride) * coarseSize.width + x / kCoarseStride, p);
+                    continue;
                 }
-                double depth = 0.0;
-                glm::dvec3 normal(0.0);
-                int cuts = 0;
-                for (const Hit& f : fronts)
-                    if (f.entry->id == bestId) {
-                        depth += f.t;
-                        normal += f.normal;
-                        cuts += f.cutFace;
-                    }
-                img.id[p] = uint32_t(bestId);
-                img.depth[p] = float(depth / bestCount);
-                const double len = glm::length(normal);
-                if (len > 0.0)
-                    for (int c = 0; c < 3; ++c) img.normal[3 * p + c] = float(normal[c] / len);
-                img.cutFace[p] = uint8_t(2 * cuts > bestCount);
+                tracePixel(x, y, p, n, scratch, fronts);
+                ++rowPixels[size_t(row)];
             }
         }
     };
     if (threaded)
-        tbb::parallel_for(tbb::blocked_range<int>(0, h, 4),
+        tbb::parallel_for(tbb::blocked_range<int>(0, size.height, 4),
                           [&](const tbb::blocked_range<int>& r) { renderRows(r.begin(), r.end()); });
     else
-        renderRows(0, h);
+        renderRows(0, size.height);
 
     Counters total;
     for (const Counters& c : rowCounters) total.add(c);
     RenderStats stats;
-    stats.rays = int64_t(w) * h * side * side;
+    int64_t traced = 0;
+    for (int64_t n : rowPixels) traced += n;
+    stats.rays = traced * side * side;
     stats.samples = total.samples;
     stats.bricksVisited = total.bricks;
     stats.voxelsVisited = total.voxels;

@@ -71,14 +71,31 @@ struct RenderResult {
 /// The world box of the entries' set voxels (what named views frame).
 Box entriesBounds(const std::vector<RenderEntry>& entries);
 
+/// Progressive frames (the workbench's 3-D view while the camera moves, then rests): the coarse
+/// pass traces only the pixels whose x and y are both multiples of kCoarseStride (1 in 16), and
+/// the rest pass traces the other pixels, taking those from the coarse pass of the same frame.
+/// A rest pass after a coarse pass gives the bytes of the whole frame rendered at once.
+enum class RenderPass { Whole, Coarse, Rest };
+constexpr int kCoarseStride = 4;
+
+struct Dims2 {
+    int width = 0, height = 0;
+};
+/// The image a pass returns for a frame of width x height: the frame itself, or for the coarse
+/// pass ceil(width / 4) x ceil(height / 4), whose pixel (i, j) is the frame's pixel (4i, 4j).
+Dims2 passSize(RenderPass pass, int width, int height);
+
 /// Renders `entries` as the scene says (its camera, cuts, light, quality and image size; its
 /// selectors are not consulted: `entries` is what they resolved to). Entries must have resolved
 /// sources (resolveSources). Throws InputError on an invalid scene value. Threaded over rows
 /// when `threaded`; the image does not depend on the thread count. With `progress`, every 16th
 /// pixel first checks whether the frame was cancelled (CancelledError: a superseded frame stops
-/// within milliseconds).
+/// within milliseconds). `pass` renders one pass of a progressive frame; the rest pass needs
+/// `coarse`, the coarse pass's image of the same scene and entries (UsageError without it).
+/// stats.rays counts the rays this call traced.
 RenderResult renderScene(const Scene& scene, const std::vector<RenderEntry>& entries,
-                         bool threaded = true, const Progress* progress = nullptr);
+                         bool threaded = true, const Progress* progress = nullptr,
+                         RenderPass pass = RenderPass::Whole, const RenderImage* coarse = nullptr);
 
 /// One ray's front-most hit, for tests: nullopt-like `hit == false` when nothing is hit.
 struct RayHit {

@@ -60,7 +60,7 @@ nlohmann::json vec(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
 
 SceneRender renderAtlasScene(const store::Atlas& atlas, const render::Scene& scene,
                              const Execution& exec, SourceViews* sharedViews,
-                             EntryViews* sharedEntries) {
+                             EntryViews* sharedEntries, const FramePass& pass) {
     return exec.run([&] {
         const Stopwatch start;
         SceneRender out;
@@ -134,7 +134,19 @@ SceneRender renderAtlasScene(const store::Atlas& atlas, const render::Scene& sce
         }
         out.prepareSeconds = tPrepare.seconds();
 
-        out.frame.emplace(render::renderScene(scene, entries, true, &exec.progress()));
+        // A progressive frame is the scene as rendered and the versions it resolved to.
+        std::string frameKey;
+        std::shared_ptr<const render::RenderImage> coarse;
+        if (pass.frames && pass.pass != render::RenderPass::Whole) {
+            frameKey = render::toJson(scene).dump();
+            for (const auto& c : chosen) frameKey += "\n" + c.version.entry + "@" + std::to_string(c.version.version);
+            if (pass.pass == render::RenderPass::Rest) coarse = pass.frames->find(pass.client, frameKey);
+        }
+        out.pass = pass.pass == render::RenderPass::Rest && !coarse ? render::RenderPass::Whole : pass.pass;
+        out.frame.emplace(render::renderScene(scene, entries, true, &exec.progress(), out.pass, coarse.get()));
+        if (out.pass == render::RenderPass::Coarse && pass.frames)
+            pass.frames->keep(pass.client, frameKey,
+                              std::make_shared<const render::RenderImage>(out.frame->image));
         out.prepareSeconds += out.frame->stats.prepareSeconds;
         for (const auto& s : sources.opened())
             out.sources.push_back({s.name, s.record.voxelType, s.record.dims, s.field->bytes(),
@@ -194,6 +206,8 @@ nlohmann::json toJson(const SceneRender& r, const std::vector<std::string>& file
               {"stepsPerVoxel", scene.quality.stepsPerVoxel},
               {"refine", scene.quality.refine},
               {"blocky", scene.quality.blocky}}},
+            {"pass", r.pass == render::RenderPass::Coarse ? "coarse"
+                     : r.pass == render::RenderPass::Rest ? "rest" : "whole"},
             {"rays", st.rays},
             {"samples", st.samples},
             {"bricksVisited", st.bricksVisited},

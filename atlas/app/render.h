@@ -20,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "atlas/app/coarse_frames.h"
 #include "atlas/app/execution.h"
 #include "atlas/app/entry_views.h"
 #include "atlas/app/source_views.h"
@@ -54,8 +55,19 @@ struct RenderedSource {
     bool mapped = false;
 };
 
+/// Which pass of a progressive frame to render (render/ray_caster.h), for `client`, whose coarse
+/// passes `frames` keeps: a coarse pass is kept there, and a rest pass completes the coarse pass
+/// kept for the same frame; without one (none kept, another frame's, no `frames`) it renders the
+/// whole frame.
+struct FramePass {
+    render::RenderPass pass = render::RenderPass::Whole;
+    CoarseFrames* frames = nullptr;
+    std::string client;
+};
+
 struct SceneRender {
     std::optional<render::RenderResult> frame;  ///< image (linear float, AOVs), statistics, camera
+    render::RenderPass pass = render::RenderPass::Whole;  ///< the pass rendered
     render::Scene scene;
     std::vector<RenderedEntry> entries;
     std::vector<RenderedSource> sources;
@@ -70,12 +82,12 @@ nlohmann::json toJson(const SceneRender& r, const std::vector<std::string>& file
 /// Resolves `scene` against `atlas` and renders it in exec's arena. `views` (optional) keeps
 /// sources mapped across calls (a server's); without, the call maps its own; `entries`
 /// (optional) keeps the versions' grids and boundaries the same way (gridBytesRead then counts
-/// only what this call read). exec's progress
+/// only what this call read); `pass` renders one pass of a progressive frame. exec's progress
 /// can cancel the frame between rows (CancelledError). Throws NotFoundError (unknown entry,
 /// version or source), InputError (a group or deleted entry, nothing to render, a recipe or
 /// scene value that cannot be rendered), VerificationError (a missing or damaged blob).
 SceneRender renderAtlasScene(const store::Atlas& atlas, const render::Scene& scene,
                              const Execution& exec, SourceViews* views = nullptr,
-                             EntryViews* entries = nullptr);
+                             EntryViews* entries = nullptr, const FramePass& pass = {});
 
 }  // namespace cryoatlas::app

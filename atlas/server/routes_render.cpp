@@ -1,7 +1,8 @@
 // Routes of the teacher's view: a scene (schema/scene.schema.json) rendered by the project's ray
 // caster into a PNG or JPEG of the requested size, the render statistics in a header; a render
 // superseded by a newer one from the same client (the 3-D view sends one per camera move) stops
-// within 16 pixels and answers 409. And the download of selected entries as a label file or a mesh.
+// within 16 pixels and answers 409; a frame may come in two passes, coarse then the rest (the
+// session keeps each client's coarse pass for the rest to complete). And the download of selected entries as a label file or a mesh.
 #include <httplib.h>
 
 #include <chrono>
@@ -29,13 +30,23 @@ void addRenderRoutes(Api& api) {
         if (body.contains("height")) scene.image.height = body["height"];
         const std::string format = body.value("format", std::string("png"));
         const int quality = body.value("quality", format == "jpeg" ? 90 : 1);
+        const std::string client = body.value("client", std::string());
+        const std::string passName = body.value("pass", std::string("whole"));
+        app::FramePass pass;
+        pass.pass = passName == "coarse" ? render::RenderPass::Coarse
+                    : passName == "rest" ? render::RenderPass::Rest : render::RenderPass::Whole;
+        if (pass.pass != render::RenderPass::Whole && client.empty())
+            throw HttpError{400, "a progressive pass needs the client it belongs to", "client"};
+        pass.frames = &api.session().coarseFrames();
+        pass.client = client;
         Progress progress;
-        const auto registration = api.session().beginRender(body.value("client", std::string()), progress);
+        const auto registration = api.session().beginRender(client, progress);
         const auto exec = api.execution(&progress);
         const store::Atlas atlas = api.session().reader();
         app::SceneRender r;
         try {
-            r = app::renderAtlasScene(atlas, scene, *exec, &api.session().views(), &api.session().entryViews());
+            r = app::renderAtlasScene(atlas, scene, *exec, &api.session().views(),
+                                      &api.session().entryViews(), pass);
         } catch (const CancelledError&) {
             throw HttpError{409, "superseded by a newer render from the same client"};
         }

@@ -7,7 +7,8 @@
 //   - one writer at a time: commits and jobs that write take the writer lock, readers never do
 //     (the catalog is in WAL mode, and each read opens a read-only connection, so readers neither
 //     wait for a writer nor write anything themselves, not even on a full disk);
-//   - the render in flight of each client, which a newer one from the same client cancels.
+//   - the render in flight of each client, which a newer one from the same client cancels, and
+//     its latest coarse pass of a progressive frame.
 // Connections are per request: SQLite connections are not shared between threads.
 #pragma once
 
@@ -19,6 +20,7 @@
 
 #include <openvdb/openvdb.h>
 
+#include "atlas/app/coarse_frames.h"
 #include "atlas/app/loaded_sources.h"
 #include "atlas/app/entry_views.h"
 #include "atlas/app/source_views.h"
@@ -49,6 +51,8 @@ public:
     app::SourceViews& views() { return *mViews; }
     /// The entry versions rendered so far, as render grids (kept: a version never changes).
     app::EntryViews& entryViews() { return mEntryViews; }
+    /// Each render client's latest coarse pass, for its rest pass to complete.
+    app::CoarseFrames& coarseFrames() { return mCoarseFrames; }
 
     /// The sparse grid of a mask version (cached by its blob), with its source's grid.
     struct EntryGrid {
@@ -72,6 +76,7 @@ private:
     std::unique_ptr<store::Atlas> mViewsAtlas;  ///< SourceViews' own connection
     std::unique_ptr<app::SourceViews> mViews;
     app::EntryViews mEntryViews;
+    app::CoarseFrames mCoarseFrames;
     std::mutex mGridsMutex;
     std::map<std::string, EntryGrid> mGrids;    ///< by blob hash
     std::mutex mRendersMutex;

@@ -14,8 +14,8 @@ const GOALS = {slice: 100, preview: 150, 'frame-first': 100, 'frame-refined': 70
 const WHAT = {
   slice: 'slice step (Arrow key) to the new slice drawn, 2048 x 1216',
   preview: 'f change to the new overlay drawn, 3 planes of 2048 x 1216 x 30',
-  'frame-first': 'camera drag to the first (quarter-size) frame',
-  'frame-refined': 'camera drag to the refined frame (after 200 ms at rest)',
+  'frame-first': 'camera drag to the first frame (the coarse pass: 1 pixel in 16)',
+  'frame-refined': 'camera drag to the whole frame (the rest pass, after 200 ms at rest)',
   'frame-refined-1024': 'the same with the 3-D view at 1024 x 768',
 };
 

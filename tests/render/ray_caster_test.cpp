@@ -491,6 +491,59 @@ TEST(RayCaster, SemiTransparentEntryInFrontComposites) {
     EXPECT_EQ(outside, 0);
 }
 
+TEST(RayCaster, ProgressivePassesGiveTheWholeFrame) {
+    // A coarse pass (every 4th pixel in each direction) and the rest pass after it give the bytes
+    // of the whole frame, AOVs included; at a size that is no multiple of 4, 4 rays per pixel, a
+    // semi-transparent entry in front, so that every path through a pixel is taken.
+    TwoSpheres& ts = twoSpheres();
+    EntryStyle glass;
+    glass.opacity = 0.5;
+    const std::vector<RenderEntry> entries = {ts.phantom.colourEntry(ts.nearShape, 1, glass),
+                                              ts.phantom.colourEntry(ts.farShape, 2)};
+    Scene s = orthoScene(glm::dvec3(24.0, 24.0, 24.0), {0, 1, 0}, {0, 0, 1}, 40.0, 64);
+    s.image.width = 66;
+    s.image.height = 50;
+    s.quality.raysPerPixel = 4;
+    const RenderResult whole = renderScene(s, entries);
+    const RenderResult coarse = renderScene(s, entries, true, nullptr, RenderPass::Coarse);
+    ASSERT_EQ(coarse.image.width, 17);
+    ASSERT_EQ(coarse.image.height, 13);
+    int coarseDiffer = 0;
+    for (int j = 0; j < 13; ++j)
+        for (int i = 0; i < 17; ++i) {
+            const size_t c = size_t(j) * 17 + i, p = size_t(4 * j) * 66 + 4 * i;
+            coarseDiffer += coarse.image.id[c] != whole.image.id[p] ||
+                            coarse.image.depth[c] != whole.image.depth[p] ||
+                            coarse.image.rgb[3 * c + 1] != whole.image.rgb[3 * p + 1];
+        }
+    EXPECT_EQ(coarseDiffer, 0) << "the coarse pass's pixel (i, j) is the frame's (4i, 4j)";
+    EXPECT_GT(countId(coarse.image, 1), 10);
+    EXPECT_GT(countId(coarse.image, 2), 5);
+
+    const RenderResult rest = renderScene(s, entries, true, nullptr, RenderPass::Rest, &coarse.image);
+    EXPECT_EQ(rest.image.width, 66);
+    EXPECT_EQ(rest.image.height, 50);
+    EXPECT_TRUE(rest.image.rgb == whole.image.rgb);
+    EXPECT_TRUE(rest.image.depth == whole.image.depth);
+    EXPECT_TRUE(rest.image.id == whole.image.id);
+    EXPECT_TRUE(rest.image.normal == whole.image.normal);
+    EXPECT_TRUE(rest.image.cutFace == whole.image.cutFace);
+    EXPECT_EQ(coarse.stats.rays, 17 * 13 * 4);
+    EXPECT_EQ(coarse.stats.rays + rest.stats.rays, whole.stats.rays);
+    EXPECT_EQ(coarse.stats.hits + rest.stats.hits, whole.stats.hits);
+
+    // The rest pass needs the coarse pass of a frame of this size.
+    EXPECT_THROW(renderScene(s, entries, true, nullptr, RenderPass::Rest), UsageError);
+    Scene other = s;
+    other.image.width = 70;
+    EXPECT_THROW(renderScene(other, entries, true, nullptr, RenderPass::Rest, &coarse.image), UsageError);
+    // Either pass stops when cancelled.
+    Progress cancelled;
+    cancelled.cancel();
+    EXPECT_THROW(renderScene(s, entries, true, &cancelled, RenderPass::Coarse), CancelledError);
+    EXPECT_THROW(renderScene(s, entries, true, &cancelled, RenderPass::Rest, &coarse.image), CancelledError);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Numerical stability
 

@@ -263,6 +263,47 @@ TEST_F(ApiTest, RenderGivesTheCommandLinesImageAndSupersedes) {
     EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 20.0);
 }
 
+TEST_F(ApiTest, ProgressiveFrameIsACoarsePassThenTheRest) {
+    const json scene = readJson(example("composition.scene.json"));
+    auto c = served->client();
+    const auto render = [&](const json& extra) {
+        json body = {{"scene", scene}, {"width", 130}, {"height", 98}};
+        body.update(extra);
+        const auto r = c.Post("/api/render", body.dump(), "application/json");
+        EXPECT_TRUE(r);
+        return std::pair{r ? r->status : -1, r ? *r : httplib::Response()};
+    };
+    const auto statsOf = [](const httplib::Response& r) {
+        return json::parse(r.get_header_value("X-Render-Stats"));
+    };
+    const auto [wholeStatus, whole] = render(json::object());
+    ASSERT_EQ(wholeStatus, 200) << whole.body;
+    const auto [coarseStatus, coarse] = render({{"client", "view-p"}, {"pass", "coarse"}});
+    ASSERT_EQ(coarseStatus, 200) << coarse.body;
+    int w = 0, h = 0;
+    decode(coarse.body, ".png", w, h);
+    EXPECT_EQ(w, 33);
+    EXPECT_EQ(h, 25);
+    EXPECT_EQ(statsOf(coarse)["pass"], "coarse");
+    const auto [restStatus, rest] = render({{"client", "view-p"}, {"pass", "rest"}});
+    ASSERT_EQ(restStatus, 200) << rest.body;
+    EXPECT_EQ(rest.body, whole.body) << "the two passes give the whole frame's bytes";
+    EXPECT_EQ(statsOf(rest)["pass"], "rest");
+    EXPECT_EQ(statsOf(coarse)["rays"].get<int64_t>() + statsOf(rest)["rays"].get<int64_t>(),
+              statsOf(whole)["rays"].get<int64_t>());
+    // Another camera is another frame: its rest pass renders the whole frame.
+    json moved = scene;
+    moved["camera"]["view"] = "left";
+    json body = {{"scene", moved}, {"width", 130}, {"height", 98}, {"client", "view-p"}, {"pass", "rest"}};
+    const auto other = c.Post("/api/render", body.dump(), "application/json");
+    ASSERT_EQ(other->status, 200) << other->body;
+    EXPECT_EQ(statsOf(*other)["pass"], "whole");
+    EXPECT_EQ(statsOf(*other)["rays"], statsOf(whole)["rays"]);
+    // A pass without a client, or an unknown pass, is refused.
+    EXPECT_EQ(render({{"pass", "coarse"}}).first, 400);
+    EXPECT_EQ(render({{"client", "view-p"}, {"pass", "half"}}).first, 400);
+}
+
 TEST_F(ApiTest, JobsReportProgressAndACancelledJobChangesNothing) {
     // Events: progress, then done.
     const json recipe = readJson(example("liver.recipe.json"));

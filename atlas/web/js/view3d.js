@@ -4,9 +4,11 @@
 // slice crosshair inside the volume and moves with the keyboard (W/S forward and back, A/D and
 // Left/Right turn, Up/Down look up and down, Q/E rise and sink; Shift for longer steps; drag to
 // look around, wheel to move) while the crosshair follows it. Cut planes (cuts.js) follow Alt-drag.
-// While the camera moves a small frame is asked for, and when it rests for 200 ms the full one;
-// each request carries this view's client id, so the server cancels the frame a newer one
-// superseded (it answers 409, ignored here), and a frame older than the one drawn is dropped.
+// Frames are progressive: while the camera moves the coarse pass is asked for (every 4th pixel in
+// each direction, drawn scaled up), and when it rests for 200 ms the rest pass, which the server
+// completes from the coarse pass it kept (it traces the other 15 pixels in 16); each request
+// carries this view's client id, so the server cancels the frame a newer one superseded (it
+// answers 409, ignored here), and a frame older than the one drawn is dropped.
 // The canvas's data-frame says what it shows: pending, moving, rested, empty or error.
 // "Save PNG" renders the view at the canvas's size as PNG and downloads it.
 import {image, blob, download, ApiError} from './api.js';
@@ -231,16 +233,16 @@ export class View3d {
     return scene;
   }
 
-  /** A small frame now, the full one once the camera rests. */
+  /** The coarse pass now, the rest once the camera rests. */
   update() {
     clearTimeout(this.timer);
     this.movedAt = performance.now();  // the latencies of the frames that follow (wb.record)
     this.canvas.dataset.frame = 'pending';
-    this.frame(this.canvas.width / 4, this.canvas.height / 4, 'moving');
-    this.timer = setTimeout(() => this.frame(this.canvas.width, this.canvas.height, 'rested'), 200);
+    this.frame('moving');
+    this.timer = setTimeout(() => this.frame('rested'), 200);
   }
 
-  async frame(width, height, phase, retry = 0) {
+  async frame(phase, retry = 0) {
     const id = ++this.sent;
     if (this.wb.sceneEntries().length === 0) {
       const g = this.canvas.getContext('2d');
@@ -254,10 +256,17 @@ export class View3d {
       return;
     }
     try {
-      const bitmap = await image('/api/render', {scene: this.scene(Math.round(width), Math.round(height)), format: 'jpeg', client: CLIENT});
+      const pass = phase === 'moving' ? 'coarse' : 'rest';
+      const bitmap = await image('/api/render', {scene: this.scene(this.canvas.width, this.canvas.height), format: 'jpeg', client: CLIENT, pass});
       if (id < this.drawn) return;  // an older frame than the one shown
       this.drawn = id;
-      this.canvas.getContext('2d').drawImage(bitmap, 0, 0, this.canvas.width, this.canvas.height);
+      const g = this.canvas.getContext('2d');
+      if (pass === 'coarse') {
+        // Coarse pixel (i, j) is the frame's pixel (4i, 4j): its centre lands on (4i + 0.5, 4j + 0.5).
+        g.drawImage(bitmap, -1.5, -1.5, bitmap.width * 4, bitmap.height * 4);
+      } else {
+        g.drawImage(bitmap, 0, 0, this.canvas.width, this.canvas.height);
+      }
       if (id === this.sent) this.canvas.dataset.frame = phase;
       this.wb.record(phase === 'moving' ? 'frame-first' : 'frame-refined', performance.now() - this.movedAt);
       this.caption.textContent = this.describe();
@@ -266,7 +275,7 @@ export class View3d {
         // Superseded: by a newer frame, or, when this one is still the newest, by an older one
         // that reached the server after it (two connections need not keep their order): then
         // this one is asked for again.
-        if (id === this.sent && retry < 3) this.frame(width, height, phase, retry + 1);
+        if (id === this.sent && retry < 3) this.frame(phase, retry + 1);
         return;
       }
       if (id === this.sent) this.canvas.dataset.frame = 'error';
