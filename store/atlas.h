@@ -14,7 +14,6 @@
 
 #include <nlohmann/json.hpp>
 
-#include <openvdb/openvdb.h>
 
 #include "atlas/core/mask.h"
 #include "store/blob_store.h"
@@ -121,10 +120,8 @@ public:
     /// Loads a mask version's mask on its source's grid (geometry included). Throws
     /// VerificationError when the blob is missing, damaged or does not hash to the recorded mask.
     Mask loadMask(const VersionRecord& version) const;
-    /// A mask version's stored grid as it is (sparse; what the renderer reads), and the bytes of
-    /// its blob. VerificationError when the blob is missing or damaged (not hash-checked: use
-    /// loadMask for that).
-    openvdb::MaskGrid::Ptr readMaskGrid(const VersionRecord& version, int64_t* blobBytes = nullptr) const;
+    // The stored sparse grid of a mask version: store/version_grid.h (this header names no
+    // OpenVDB type, so that the commands that only read the catalog link no grid code).
 
     // Queries (store/entry_query.cpp).
 

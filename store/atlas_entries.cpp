@@ -1,4 +1,4 @@
-// Committing and reading entry versions. A commit does the slow work first and outside the lock
+// Committing entry versions (reading them: atlas_versions.cpp; their masks: atlas_masks.cpp). A commit does the slow work first and outside the lock
 // (hashing the mask, building its sparse grid, writing the blob to a locked temp file), then, in
 // one BEGIN IMMEDIATE transaction: checks the expected version, inherits and validates the
 // metadata, checks dependencies and the part-of parent, adopts the blob and appends the version,
@@ -34,16 +34,6 @@ std::string dimsText(const Dims& d) {
 }
 
 }  // namespace
-
-std::optional<VersionRecord> Atlas::newestVersion(const std::string& entry) const {
-    auto st = mDb->prepare(std::string("SELECT ") + rows::kVersionColumns + rows::kVersionJoin +
-                           "WHERE e.name = ?1 ORDER BY v.version DESC LIMIT 1");
-    st.bind(1, entry);
-    if (!st.step()) return std::nullopt;
-    std::vector<VersionRecord> one{rows::versionFromRow(st, false)};
-    rows::attachTags(*mDb, one);
-    return one.front();
-}
 
 VersionRecord Atlas::commitMask(const CommitRequest& request, const Mask& mask) {
     return appendVersion(request, VersionKind::Mask, &mask);
@@ -195,82 +185,6 @@ VersionRecord Atlas::appendVersion(const CommitRequest& rq, VersionKind kind, co
     }
     tx.commit();
     return version({rq.entry, newest + 1});
-}
-
-VersionRecord Atlas::version(const VersionRef& ref) const {
-    std::string sql = std::string("SELECT ") + rows::kVersionColumns + ", v.recipe" +
-                      rows::kVersionJoin + "WHERE e.name = ?1 ";
-    sql += ref.version > 0 ? "AND v.version = ?2" : "ORDER BY v.version DESC LIMIT 1";
-    auto st = mDb->prepare(sql);
-    st.bind(1, ref.entry);
-    if (ref.version > 0) st.bind(2, ref.version);
-    if (st.step()) {
-        std::vector<VersionRecord> one{rows::versionFromRow(st, true)};
-        rows::attachTags(*mDb, one);
-        return one.front();
-    }
-    auto n = mDb->prepare("SELECT MAX(v.version) FROM versions v JOIN entries e ON e.id = "
-                          "v.entry_id WHERE e.name = ?1");
-    n.bind(1, ref.entry);
-    if (n.step() && !n.columnIsNull(0))
-        throw NotFoundError("entry '" + ref.entry + "' has no version " +
-                            std::to_string(ref.version) + " (versions 1.." +
-                            std::to_string(n.columnInt(0)) + ")");
-    throw NotFoundError("no entry '" + ref.entry + "' in atlas " + mDir.string() +
-                        "; 'cryoatlas ls " + mDir.string() + "' lists the entries");
-}
-
-std::vector<VersionRecord> Atlas::history(const std::string& entry) const {
-    auto st = mDb->prepare(std::string("SELECT ") + rows::kVersionColumns + rows::kVersionJoin +
-                           "WHERE e.name = ?1 ORDER BY v.version");
-    st.bind(1, entry);
-    std::vector<VersionRecord> out;
-    while (st.step()) out.push_back(rows::versionFromRow(st, false));
-    if (out.empty()) version({entry, 0});  // throws the helpful NotFoundError
-    rows::attachTags(*mDb, out);
-    return out;
-}
-
-std::vector<VersionRecord> Atlas::allVersions() const {
-    auto st = mDb->prepare(std::string("SELECT ") + rows::kVersionColumns + rows::kVersionJoin +
-                           "ORDER BY v.id");
-    std::vector<VersionRecord> out;
-    while (st.step()) out.push_back(rows::versionFromRow(st, false));
-    rows::attachTags(*mDb, out);
-    return out;
-}
-
-openvdb::MaskGrid::Ptr Atlas::readMaskGrid(const VersionRecord& v, int64_t* blobBytes) const {
-    if (v.kind != VersionKind::Mask)
-        throw UsageError(v.ref() + " is a " + std::string(versionKindName(v.kind)) +
-                         " and has no mask");
-    const auto path = mBlobs->existingPath(v.blob, v.ref() + " (its mask)");
-    try {
-        auto grid = cryoatlas::readMaskGrid(path);
-        if (blobBytes) *blobBytes = int64_t(std::filesystem::file_size(path));
-        return grid;
-    } catch (const VerificationError&) {
-        throw;
-    } catch (const IoError& e) {
-        throw VerificationError(v.ref() + ": its mask blob cannot be read: " + e.what());
-    } catch (const Error& e) {
-        throw VerificationError(v.ref() + ": its mask blob is damaged: " + e.what());
-    } catch (const std::filesystem::filesystem_error& e) {
-        throw VerificationError(v.ref() + ": its mask blob cannot be read: " + e.what());
-    }
-}
-
-Mask Atlas::loadMask(const VersionRecord& v) const {
-    if (v.kind != VersionKind::Mask)
-        throw UsageError(v.ref() + " is a " + std::string(versionKindName(v.kind)) +
-                         " and has no mask");
-    const SourceRecord src = source(v.source);
-    Mask mask = maskFromGrid(*readMaskGrid(v), src.dims, src.geometry);
-    const std::string h = hashMask(mask);
-    if (h != v.maskHash)
-        throw VerificationError(v.ref() + ": its mask blob decodes to hash " + h.substr(0, 12) +
-                                "..., but the catalog records " + v.maskHash.substr(0, 12) + "...");
-    return mask;
 }
 
 }  // namespace cryoatlas::store

@@ -1,6 +1,7 @@
 #include "atlas/app/entry_views.h"
 
 #include "segment/recipe.h"
+#include "store/version_grid.h"
 
 namespace cryoatlas::app {
 
@@ -16,7 +17,7 @@ std::shared_ptr<const EntryView> EntryViews::view(const store::Atlas& atlas, con
         }
     }
     auto view = std::make_shared<EntryView>();
-    const auto grid = atlas.readMaskGrid(v, &view->blobBytes);
+    const auto grid = store::readVersionGrid(atlas, v, &view->blobBytes);
     view->grid = std::make_shared<const render::EntryGrid>(*grid, source.dims, source.geometry, true);
     if (!v.recipe.is_null()) {
         const segment::ClassifierBoundary boundary =

@@ -1,6 +1,7 @@
 #include "atlas/server/session.h"
 
 #include "atlas/core/error.h"
+#include "store/version_grid.h"
 
 namespace cryoatlas::server {
 
@@ -24,7 +25,7 @@ AtlasSession::EntryGrid AtlasSession::entryGrid(const store::Atlas& atlas,
         if (auto it = mGrids.find(v.blob); it != mGrids.end()) return it->second;
     }
     const store::SourceRecord src = atlas.source(v.source);
-    EntryGrid g{atlas.readMaskGrid(v), src.dims, src.geometry};
+    EntryGrid g{store::readVersionGrid(atlas, v), src.dims, src.geometry};
     std::lock_guard lock(mGridsMutex);
     return mGrids.emplace(v.blob, std::move(g)).first->second;
 }

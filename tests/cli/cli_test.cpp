@@ -52,6 +52,43 @@ protected:
     fs::path atlas;
 };
 
+TEST_F(CliTest, CatalogCommandsRunWithoutOpenVdbAndTheOthersInTheFullProgram) {
+    // What the dynamic loader loads (LD_DEBUG=libs, on stderr): the catalog commands load no
+    // OpenVDB, which would cost 60 ms of start-up; a grid command runs cryoatlas-full, which does.
+    const auto loads = [&](const std::string& args) {
+        const fs::path err = dir / ".ld-stderr";
+        const std::string cmd = std::string("LD_DEBUG=libs '") + CRYOATLAS_BINARY + "' " + args +
+                                " >/dev/null 2>'" + err.string() + "' </dev/null";
+        EXPECT_EQ(std::system(cmd.c_str()), 0) << args;
+        return test::readFile(err);
+    };
+    for (const std::string& args : {std::string("--version"), "ls " + a(), "log " + a() + "--json", "info " + a()}) {
+        const std::string libs = loads(args);
+        EXPECT_NE(libs.find("libsqlite3"), std::string::npos) << args << ": " << libs.substr(0, 400);
+        EXPECT_EQ(libs.find("libopenvdb"), std::string::npos) << args;
+    }
+    EXPECT_NE(loads("render --help").find("libopenvdb"), std::string::npos);
+
+    // Without cryoatlas-full beside it, a grid command fails with one line; the catalog ones run.
+    const fs::path alone = dir / "alone";
+    fs::create_directories(alone);
+    fs::copy_file(CRYOATLAS_BINARY, alone / "cryoatlas");
+    const auto run = [&](const std::string& args) {
+        const std::string cmd = "'" + (alone / "cryoatlas").string() + "' " + args + " >'" +
+                                (dir / ".alone-out").string() + "' 2>'" + (dir / ".alone-err").string() +
+                                "' </dev/null";
+        const int raw = std::system(cmd.c_str());
+        return test::RunResult{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, test::readFile(dir / ".alone-out"),
+                               test::readFile(dir / ".alone-err")};
+    };
+    const auto grid = run("render --help");
+    EXPECT_EQ(grid.status, 1);
+    test::expectOneErrorLine(grid, "cryoatlas-full");
+    const auto ls = run("ls " + a() + "--json");
+    EXPECT_EQ(ls.status, 0) << ls.err;
+    EXPECT_EQ(ls.out, runCli("ls " + a() + "--json", dir.path()).out);
+}
+
 TEST_F(CliTest, HelpOnEveryCommand) {
     for (const char* c : {"", "init", "ingest", "register", "info", "slice", "phantom", "demo"}) {
         const auto r = runCli(std::string(c) + " --help", dir.path());
