@@ -63,6 +63,20 @@ TriangleMesh meshFromMask(const Mask& mask, const MeshOptions& options) {
     return out;
 }
 
+std::vector<glm::vec3> vertexNormals(const TriangleMesh& mesh) {
+    std::vector<glm::vec3> normals(mesh.points.size(), glm::vec3(0.0f));
+    for (const auto& t : mesh.triangles) {
+        const glm::vec3 n = glm::cross(mesh.points[t[1]] - mesh.points[t[0]],
+                                       mesh.points[t[2]] - mesh.points[t[0]]);
+        for (uint32_t i : t) normals[i] += n;
+    }
+    for (auto& n : normals) {
+        const float len = glm::length(n);
+        n = len > 0.0f ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);
+    }
+    return normals;
+}
+
 MeshCheck checkMesh(const TriangleMesh& mesh) {
     MeshCheck c;
     // Directed edges (a, b) of every triangle, sorted so that an edge and its reverse meet.

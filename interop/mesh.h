@@ -35,6 +35,11 @@ struct MeshOptions {
 /// a dimension exceeds OpenVDB's int32 coordinates.
 TriangleMesh meshFromMask(const Mask& mask, const MeshOptions& options = {});
 
+/// Area-weighted unit vertex normals, one per point (the sum of the cross products of the faces
+/// around it; +z where they cancel): the NORMAL attribute of the glTF export. Single-threaded;
+/// O(triangles).
+std::vector<glm::vec3> vertexNormals(const TriangleMesh& mesh);
+
 struct MeshCheck {
     int64_t edges = 0;
     int64_t boundaryEdges = 0;     ///< used by one triangle

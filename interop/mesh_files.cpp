@@ -60,17 +60,7 @@ void writeObj(const TriangleMesh& m, const fs::path& path, const std::string& na
 
 void writeGltf(const TriangleMesh& m, const fs::path& path, const std::string& name,
                const glm::dvec3& colour) {
-    // Area-weighted vertex normals for shading.
-    std::vector<glm::vec3> normals(m.points.size(), glm::vec3(0.0f));
-    for (const auto& t : m.triangles) {
-        const glm::vec3 n =
-            glm::cross(m.points[t[1]] - m.points[t[0]], m.points[t[2]] - m.points[t[0]]);
-        for (uint32_t i : t) normals[i] += n;
-    }
-    for (auto& n : normals) {
-        const float len = glm::length(n);
-        n = len > 0.0f ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);
-    }
+    const std::vector<glm::vec3> normals = vertexNormals(m);  // for shading
     glm::vec3 lo(0.0f), hi(0.0f);
     if (!m.points.empty()) lo = hi = m.points[0];
     for (const auto& p : m.points) lo = glm::min(lo, p), hi = glm::max(hi, p);
