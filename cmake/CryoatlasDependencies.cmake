@@ -53,3 +53,12 @@ if(CRYOATLAS_BUILD_TESTS OR CRYOATLAS_BUILD_BENCH)
                         "of bench/ are not built")
     endif()
 endif()
+
+# Embree 3 (Debian's libembree-dev ships embree-config.cmake, target `embree`) traces the meshes of
+# the mesh-route peer of the renderer benchmark (bench/render_mesh_peer.cpp); nothing else uses it.
+if(CRYOATLAS_BUILD_BENCH)
+    find_package(embree 3 CONFIG QUIET)
+    if(NOT embree_FOUND)
+        message(WARNING "Embree 3 not found (libembree-dev): bench_render_mesh_peer is not built")
+    endif()
+endif()

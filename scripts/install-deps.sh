@@ -14,6 +14,7 @@ packages=(
     libtinygltf-dev
     libinsighttoolkit5-dev
     libcpp-httplib-dev
+    libembree-dev
     jq
     chromium
 )
