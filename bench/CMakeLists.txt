@@ -21,6 +21,12 @@ cryoatlas_bench(render cryoatlas::render cryoatlas::ingest cryoatlas::segment)
 # Ours against OpenVDB's LevelSetRayIntersector on topologyToLevelSet level sets of the same masks.
 cryoatlas_bench(render_peer cryoatlas::render cryoatlas::segment cryoatlas::ingest
     OpenVDB::openvdb TBB::tbb)
+# Ours against the mesh route: export's meshes of the same masks traced by Embree 3; built only
+# where Embree is found.
+if(TARGET embree)
+    cryoatlas_bench(render_mesh_peer cryoatlas::render cryoatlas::segment cryoatlas::ingest
+        cryoatlas::interop OpenVDB::openvdb TBB::tbb embree)
+endif()
 # Fill between slices on 512 x 512 x 200 from 40 key slices, against the goal of 1 s on 2 cores.
 cryoatlas_bench(slice_interpolation cryoatlas::segment)
 # Segment operations (fill holes, binary median, ball dilation, connected components) against
