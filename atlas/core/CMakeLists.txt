@@ -13,6 +13,7 @@ cryoatlas_module(core
     parallel.cpp
     progress.cpp
     text.cpp
+    uninitialised_allocator.cpp
     volume.cpp
     voxel.cpp
 )

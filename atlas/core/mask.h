@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "atlas/core/geometry.h"
+#include "atlas/core/uninitialised_allocator.h"
 #include "atlas/core/volume.h"
 
 namespace cryoatlas {
@@ -76,33 +77,13 @@ public:
     Volume<uint8_t> toBytes() const;
 
 private:
-    // std::allocator, except that value-less construction default-initialises, so that resizing
-    // the word vector leaves the words unwritten instead of zeroing them.
-    template <typename T>
-    struct WordAllocator : std::allocator<T> {
-        template <typename U>
-        struct rebind {
-            using other = WordAllocator<U>;
-        };
-        WordAllocator() = default;
-        template <typename U>
-        WordAllocator(const WordAllocator<U>&) noexcept {}
-        template <typename U>
-        void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
-            ::new (static_cast<void*>(p)) U;
-        }
-        template <typename U, typename... Args>
-        void construct(U* p, Args&&... args) {
-            ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-        }
-    };
     struct NoFill {};
     Mask(const Dims& dims, const Geometry& geometry, NoFill);
 
     Dims mDims{0, 0, 0};
     int64_t mWordsPerRow = 0;
     Geometry mGeometry;
-    std::vector<uint64_t, WordAllocator<uint64_t>> mWords;
+    std::vector<uint64_t, UninitialisedAllocator<uint64_t>> mWords;
 };
 
 /// How `after` differs from `before` (same dims): voxels set only in after, only in before, and

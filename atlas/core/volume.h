@@ -11,6 +11,7 @@
 
 #include "atlas/core/error.h"
 #include "atlas/core/geometry.h"
+#include "atlas/core/uninitialised_allocator.h"
 #include "atlas/core/voxel.h"
 
 namespace cryoatlas {
@@ -25,6 +26,17 @@ public:
     explicit Volume(const Dims& dims, const T& fill = T{}, const Geometry& geometry = {})
         : mDims(checkedDims(dims)), mGeometry(geometry),
           mData(static_cast<size_t>(voxelCount(mDims)), fill) {}
+    /// Allocates dims voxels without writing them (huge pages where large): the caller must
+    /// write every voxel before anything reads the volume. Throws as the constructor. For
+    /// producers that write each voxel once themselves, often in a threaded loop, where the
+    /// constructor's fill would be a single-threaded pass over fresh memory.
+    static Volume uninitialised(const Dims& dims, const Geometry& geometry = {}) {
+        Volume v;
+        v.mDims = checkedDims(dims);
+        v.mGeometry = geometry;
+        v.mData.resize(static_cast<size_t>(voxelCount(v.mDims)));  // default-initialised
+        return v;
+    }
 
     const Dims& dims() const { return mDims; }
     int64_t dim(int axis) const { return mDims[axis]; }
@@ -68,7 +80,7 @@ private:
 
     Dims mDims{0, 0, 0};
     Geometry mGeometry;
-    std::vector<T> mData;
+    std::vector<T, UninitialisedAllocator<T>> mData;
 };
 
 using AnyVolume =
