@@ -245,19 +245,25 @@ ComponentRuns labelComponentRuns(const Mask& mask, Connectivity connectivity, bo
 ComponentLabels labelComponents(const Mask& mask, Connectivity connectivity, bool threaded) {
     RunLabelling t = labelRuns(mask, connectivity, threaded);
     ComponentLabels out;
-    out.labels = Volume<uint32_t>(mask.dims(), 0, mask.geometry());
+    // Unwritten: the write-out below writes every voxel once (background too), row chunks in
+    // parallel, so the first-touch page faults are spread over the threads as well.
+    out.labels = Volume<uint32_t>::uninitialised(mask.dims(), mask.geometry());
     out.count = t.count;
-    const int64_t ny = mask.dim(1);
+    const int64_t nx = mask.dim(0);
     if (mask.empty()) return out;  // rows of zero width have no voxels to address
     parallelChunks(
         0, mask.rowCount(), 1024,
         [&](int64_t r0, int64_t r1) {
             for (int64_t r = r0; r < r1; ++r) {
-                uint32_t* dst = &out.labels(0, r % ny, r / ny);
+                uint32_t* dst = out.labels.data() + nx * r;
+                uint32_t x = 0;
                 for (int64_t i = t.rowStart[size_t(r)]; i < t.rowStart[size_t(r + 1)]; ++i) {
                     const Run run = t.runs[size_t(i)];
+                    std::fill(dst + x, dst + run.x0, uint32_t(0));
                     std::fill(dst + run.x0, dst + run.x1, run.label);
+                    x = run.x1;
                 }
+                std::fill(dst + x, dst + nx, uint32_t(0));
             }
         },
         threaded);
