@@ -13,6 +13,12 @@
 // the same plus the dense uint32 label volume, 4 bytes a voxel to allocate, zero and write.
 // The dense-to-MaskGrid conversion is timed and printed separately. Medians of R runs (default
 // 3 for OpenVDB, 5 for ours). MVx/s counts all voxels of the volume, as cc3d does.
+// Where ITK is found, itk::ConnectedComponentImageFilter (1 thread, FullyConnected off and on)
+// runs on the blob and random masks as a second peer, its labelling checked against ours as a
+// partition. The closing table sets ours (1 and 2 threads) and ITK beside cc3d 3.x's
+// connected_components3d: fixed figures from issue 14, measured with cc3d on this machine kind
+// (not run here; no cc3d code is in the project), with the issue's goal of >= 2x cc3d at 1 thread
+// for the dense labels and for the runs.
 //   bench_components [--size N] [--random-size N] [--runs R]
 #include <algorithm>
 #include <bit>
@@ -21,6 +27,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
@@ -32,6 +39,9 @@
 #include "bench_masks.h"
 #include "bench_support.h"
 #include "segment/components.h"
+#ifdef CRYOATLAS_HAVE_ITK
+#include "itk_peer.h"
+#endif
 
 using namespace cryoatlas;
 using namespace cryoatlas::segment;
@@ -116,10 +126,13 @@ Figures timeOurs(const Mask& m, Connectivity c, int runs) {
 
 double mvx(const Mask& m, double s) { return double(voxelCount(m.dims())) / s / 1e6; }
 
-// Ours at the given connectivities and 1/2 threads, and OpenVDB (6, same threads) when
-// `withPeer`.
+// Our figures by (threads, connectivity).
+using FigureTable = std::map<std::pair<int, int>, Figures>;
+
+// Ours at the given connectivities and 1/2 threads into `table`, and OpenVDB (6, same threads)
+// when `withPeer`; false when a partition differs from OpenVDB's.
 bool compare(const char* title, const Mask& m, int runs, bool withPeer,
-             const std::vector<Connectivity>& connectivities) {
+             const std::vector<Connectivity>& connectivities, FigureTable& table) {
     std::printf("\n%s: %s, %.1f%% foreground\n", title, formatDims(m.dims()).c_str(),
                 100.0 * double(m.count()) / double(voxelCount(m.dims())));
     openvdb::MaskGrid::Ptr grid;
@@ -133,6 +146,7 @@ bool compare(const char* title, const Mask& m, int runs, bool withPeer,
         ThreadLimit limit(threads);
         for (Connectivity c : connectivities) {
             const Figures f = timeOurs(m, c, runs);
+            table[{threads, int(c)}] = f;
             const int64_t count = int64_t(componentSizes(m, c).size());
             std::printf(
                 "  %d thr %2d-conn  ours runs %8.1f ms (%6.0f MVx/s) | labels %8.1f ms "
@@ -159,6 +173,53 @@ bool compare(const char* title, const Mask& m, int runs, bool withPeer,
     return equal;
 }
 
+// ITK's ConnectedComponentImageFilter at 1 thread, 6 and 26 connectivity: median ms by
+// connectivity (none without ITK); `agree` false when a labelling differs from ours.
+std::map<int, double> timeItk(const char* title, const Mask& m, int runs, bool& agree) {
+    std::map<int, double> ms;
+#ifdef CRYOATLAS_HAVE_ITK
+    itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(1);
+    const ItkMask::Pointer image = toItk(m);
+    for (Connectivity c : {Connectivity::Face6, Connectivity::Full26}) {
+        ItkComponents::Pointer last;
+        ms[int(c)] = 1e3 * timeMedian(runs, [&](int) {
+                         last = nullptr;  // frees the previous labels in the timing, as ours do
+                         last = itkComponents(image, c == Connectivity::Full26, 1);
+                     });
+        const ComponentLabels ours = labelComponents(m, c);
+        const bool same = int64_t(last->GetObjectCount()) == ours.count &&
+                          bench::samePartition(ours.labels.data(),
+                                               last->GetOutput()->GetBufferPointer(),
+                                               ours.labels.size());
+        agree = agree && same;
+        std::printf("  itk ConnectedComponentImageFilter, %s, %2d-conn, 1 thr: %8.1f ms "
+                    "(%6.1f MVx/s) | partition equal to ours %s\n",
+                    title, int(c), ms[int(c)], mvx(m, ms[int(c)] / 1e3), same ? "yes" : "NO");
+    }
+#else
+    (void)title, (void)m, (void)runs, (void)agree;
+#endif
+    return ms;
+}
+
+// One row of the closing table: a mask at a connectivity, ours against cc3d's fixed figure.
+void goalRow(const char* mask, Connectivity c, double cc3dMs, const FigureTable& ours,
+             const std::map<int, double>& itk, bool& allMet) {
+    const Figures one = ours.at({1, int(c)}), two = ours.at({2, int(c)});
+    const double labels = 1e3 * one.labels, runs = 1e3 * one.runs, goal = cc3dMs / 2;
+    const bool labelsMet = labels <= goal, runsMet = runs <= goal;
+    allMet = allMet && labelsMet && runsMet;
+    char itkText[32] = "   n/a";
+    if (const auto it = itk.find(int(c)); it != itk.end())
+        std::snprintf(itkText, sizeof itkText, "%6.0f", it->second);
+    std::printf(
+        "  %-12s %2d | %5.0f | %s | %6.0f %6.0f | %6.0f %6.0f | %4.1fx, <= %4.0f ms %s | %4.1fx, "
+        "<= %4.0f ms %s\n",
+        mask, int(c), cc3dMs, itkText, labels, 1e3 * two.labels, runs, 1e3 * two.runs,
+        cc3dMs / labels, goal, labelsMet ? "(met)" : "(**missed**)", cc3dMs / runs, goal,
+        runsMet ? "(met)" : "(**missed**)");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -169,21 +230,47 @@ int main(int argc, char** argv) {
         if (!std::strcmp(argv[i], "--random-size")) nRandom = std::atoll(argv[i + 1]);
         if (!std::strcmp(argv[i], "--runs")) runs = std::atoi(argv[i + 1]);
     }
+    std::setvbuf(stdout, nullptr, _IOLBF, 0);  // figures appear as they are measured
     openvdb::initialize();
-    std::printf("connected components, medians of %d runs (OpenVDB: up to 3)\n", runs);
+    std::printf("connected components, medians of %d runs (OpenVDB and ITK: up to 3)\n", runs);
     const std::vector<Connectivity> all{Connectivity::Face6, Connectivity::FaceEdge18,
                                         Connectivity::Full26};
     const std::vector<Connectivity> faceAndFull{Connectivity::Face6, Connectivity::Full26};
-    bool equal = compare("smooth-noise blobs", blobMask(n, 0.30, 0, 1), runs, true, all);
+    const int peerRuns = std::max(1, std::min(runs, 3));
+    FigureTable blobFigures, noiseFigures, cropFigures;
+    const Mask blobs = blobMask(n, 0.30, 0, 1);
+    bool equal = compare("smooth-noise blobs", blobs, runs, true, all, blobFigures);
     // White noise is slow for every labeller (a run per 4 voxels, unpredictable merges): fewer
     // runs.
     const Mask noise = randomMask(nRandom, 0.5, 2);
-    compare("random binary (cc3d's case; cc3d: ~60 MVx/s, 1 thread, 26-conn)", noise,
-            std::min(runs, 3), false, faceAndFull);
+    compare("random binary (cc3d's case)", noise, std::min(runs, 3), false, faceAndFull,
+            noiseFigures);
     equal =
         compare("random binary, 96^3 crop for OpenVDB", crop(noise, std::min<int64_t>(96, nRandom)),
-                std::min(runs, 3), true, faceAndFull) &&
+                std::min(runs, 3), true, faceAndFull, cropFigures) &&
         equal;
     std::printf("\ngoal: >= 20x OpenVDB; partitions %s\n", equal ? "all equal" : "DIFFER");
-    return equal ? 0 : 1;
+
+    std::printf("\nITK 5.2 (the second peer):\n");
+    bool itkAgrees = true;
+    const auto itkBlobs = timeItk("blobs", blobs, peerRuns, itkAgrees);
+    const auto itkNoise = timeItk("random", noise, peerRuns, itkAgrees);
+    if (itkBlobs.empty()) std::printf("  not built here (ITK 5.2 not found)\n");
+
+    // Issue 14's cc3d figures: one per mask, the goal applies at 6 and 26 connectivity alike.
+    const bool issueSizes = n == 512 && nRandom == 384;
+    std::printf(
+        "\nissue 14 goals, 1 thread: ours >= 2x cc3d 3.x connected_components3d (dense uint32 "
+        "labels). cc3d's figures are the issue's, measured with cc3d 3.x on this machine kind "
+        "(blobs 512^3, random 384^3), not run here%s. ms, medians:\n",
+        issueSizes ? "" : "; THE SIZES HERE DIFFER, so the comparison does not hold");
+    std::printf(
+        "  mask       conn |  cc3d |    itk | labels 1t   2t |   runs 1t   2t | labels vs cc3d"
+        "               | runs vs cc3d\n");
+    bool allMet = true;
+    for (Connectivity c : faceAndFull) goalRow("blobs", c, 279, blobFigures, itkBlobs, allMet);
+    for (Connectivity c : faceAndFull) goalRow("random 50%", c, 1014, noiseFigures, itkNoise, allMet);
+    std::printf("  goals %s; ITK's partitions %s\n", allMet ? "all met" : "NOT all met",
+                itkAgrees ? "equal ours" : "DIFFER");
+    return equal && itkAgrees ? 0 : 1;
 }

@@ -22,20 +22,18 @@
 #include <cstring>
 #include <functional>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include <itkBinaryBallStructuringElement.h>
 #include <itkBinaryDilateImageFilter.h>
 #include <itkBinaryFillholeImageFilter.h>
 #include <itkBinaryMedianImageFilter.h>
-#include <itkConnectedComponentImageFilter.h>
-#include <itkImage.h>
 #include <itkMultiThreaderBase.h>
 
 #include "atlas/core/parallel.h"
 #include "bench_masks.h"
 #include "bench_support.h"
+#include "itk_peer.h"
 #include "segment/components.h"
 #include "segment/fill_holes.h"
 #include "segment/morphology.h"
@@ -48,8 +46,6 @@ namespace {
 
 using namespace cryoatlas::bench;
 
-using ItkMask = itk::Image<uint8_t, 3>;
-using ItkLabels = itk::Image<uint32_t, 3>;
 using Ball = itk::BinaryBallStructuringElement<uint8_t, 3>;
 
 double seconds(const std::chrono::steady_clock::time_point& a) {
@@ -70,24 +66,6 @@ double timeMedian(
     return median(t);
 }
 
-ItkMask::Pointer toItk(const Mask& m) {
-    auto image = ItkMask::New();
-    ItkMask::SizeType size;
-    for (unsigned a = 0; a < 3; ++a) size[a] = itk::SizeValueType(m.dim(int(a)));
-    image->SetRegions(ItkMask::RegionType(size));
-    image->Allocate();
-    uint8_t* p = image->GetBufferPointer();
-    const int64_t nx = m.dim(0), ny = m.dim(1);
-    parallelFor(0, m.dim(2), 1, [&](int64_t z) {
-        for (int64_t y = 0; y < ny; ++y) {
-            const uint64_t* row = m.row(y, z);
-            uint8_t* dst = p + nx * (y + ny * z);
-            for (int64_t x = 0; x < nx; ++x) dst[x] = uint8_t((row[x >> 6] >> (x & 63)) & 1u);
-        }
-    });
-    return image;
-}
-
 Mask fromItk(const ItkMask* image, const Dims& dims) {
     Mask m(dims);
     const uint8_t* p = image->GetBufferPointer();
@@ -101,18 +79,6 @@ Mask fromItk(const ItkMask* image, const Dims& dims) {
         }
     });
     return m;
-}
-
-bool samePartition(const uint32_t* a, const uint32_t* b, int64_t n) {
-    std::unordered_map<uint32_t, uint32_t> ab, ba;
-    for (int64_t i = 0; i < n; ++i) {
-        const uint32_t x = a[i], y = b[i];
-        if ((x == 0) != (y == 0)) return false;
-        if (x == 0) continue;
-        if (ab.emplace(x, y).first->second != y || ba.emplace(y, x).first->second != x)
-            return false;
-    }
-    return true;
 }
 
 struct Row {
@@ -247,18 +213,9 @@ int main(int argc, char** argv) {
             print(threads, r);
         }
         {  // Connected components, 6-connectivity, as a partition.
-            using Filter = itk::ConnectedComponentImageFilter<ItkMask, ItkLabels>;
-            Filter::Pointer last;
+            ItkComponents::Pointer last;
             const double theirs = timeMedian(
-                peerRuns,
-                [&] {
-                    auto f = Filter::New();
-                    units(f);
-                    f->SetFullyConnected(false);
-                    f->SetInput(image);
-                    f->Update();
-                    last = f;
-                },
+                peerRuns, [&] { last = itkComponents(image, false, threads); },
                 [&] { last = nullptr; });
             Row runsRow{"components 6-conn, runs", 0, theirs, 10};
             Row labelsRow{"components 6-conn, dense labels", 0, theirs, 10};
