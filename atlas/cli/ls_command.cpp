@@ -31,17 +31,21 @@ void addLsCommand(CLI::App& app, Context& ctx) {
         const store::Atlas atlas = store::Atlas::openForReading(o->atlas);
         const app::Selection s = selectionOf(f, true);
         const auto found = app::resolveSelection(atlas, s, app::SelectionUse::AnyKind);
-        nlohmann::json doc = {{"atlas", o->atlas}, {"entries", nlohmann::json::array()}};
         std::optional<int64_t> asOf;
         if (!s.asOf.empty()) asOf = atlas.resolveAsOf(s.asOf);
-        if (asOf) doc["asOfEvent"] = *asOf;
+        // Only the form that is printed is built: for a thousand entries the unused JSON
+        // document cost more than the query.
+        nlohmann::json doc;
         std::string text;
-        for (const auto& v : found) {
-            doc["entries"].push_back(store::versionToJson(v));
-            text += versionLine(v) + "\n";
+        if (ctx.json) {
+            doc = {{"atlas", o->atlas}, {"entries", nlohmann::json::array()}};
+            if (asOf) doc["asOfEvent"] = *asOf;
+            for (const auto& v : found) doc["entries"].push_back(store::versionToJson(v));
+        } else {
+            for (const auto& v : found) text += versionLine(v) + "\n";
+            text += std::to_string(found.size()) + " entr" + (found.size() == 1 ? "y" : "ies");
+            if (asOf) text += " as of event " + std::to_string(*asOf);
         }
-        text += std::to_string(found.size()) + " entr" + (found.size() == 1 ? "y" : "ies");
-        if (asOf) text += " as of event " + std::to_string(*asOf);
         ctx.result(doc, text);
     });
 }
