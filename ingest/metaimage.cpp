@@ -9,6 +9,7 @@
 #include "ingest/metaimage.h"
 
 #include <map>
+#include <optional>
 
 #include "atlas/core/error.h"
 #include "atlas/core/text.h"
@@ -117,9 +118,10 @@ Geometry readGeometry(const MetaHeader& h, int ndims) {
     return g;
 }
 
-}  // namespace
 
-AnyVolume readMetaImage(const fs::path& path) {
+// The header, and where the data lies: `raw` for uncompressed data; for compressed data the
+// inflated volume in `decoded` (a zlib stream cannot be read from the middle).
+void describeMetaImage(const fs::path& path, RawFileData& raw, std::optional<AnyVolume>& decoded) {
     const std::string file = path.string();
     const MetaHeader h = parseHeader(readFilePrefix(path, kMaxHeaderBytes), file);
 
@@ -177,11 +179,31 @@ AnyVolume readMetaImage(const fs::path& path) {
         // where it stops. CompressedDataSize is not trusted: real files carry stale values
         // (VTK's frogtissue.mhd says 260020 for a 262087-byte stream).
         const auto bytes = readFileRest(dataPath, local ? h.dataOffset : 0);
-        return inflateRaw(bytes.data(), bytes.size(), layout, geometry, what);
+        decoded = inflateRaw(bytes.data(), bytes.size(), layout, geometry, what);
+        return;
     }
-    if (local)
-        return readRawFile(path, int64_t(h.dataOffset), layout, geometry, ExtraBytes::Allow, what);
-    return readRawFile(dataPath, headerSize, layout, geometry, ExtraBytes::Reject, what);
+    raw.layout = layout;
+    raw.geometry = geometry;
+    raw.what = what;
+    raw.path = local ? path : dataPath;
+    raw.offset = local ? int64_t(h.dataOffset) : headerSize;
+    raw.extra = local ? ExtraBytes::Allow : ExtraBytes::Reject;
+}
+
+}  // namespace
+
+AnyVolume readMetaImage(const fs::path& path) {
+    RawFileData raw;
+    std::optional<AnyVolume> decoded;
+    describeMetaImage(path, raw, decoded);
+    return decoded ? std::move(*decoded) : readRawFile(raw);
+}
+
+std::unique_ptr<SlabReader> openMetaImage(const fs::path& path) {
+    RawFileData raw;
+    std::optional<AnyVolume> decoded;
+    describeMetaImage(path, raw, decoded);
+    return decoded ? memoryReader(std::move(*decoded)) : openRawFile(raw);
 }
 
 }  // namespace cryoatlas::ingest

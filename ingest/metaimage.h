@@ -7,11 +7,14 @@
 #include <filesystem>
 
 #include "atlas/core/volume.h"
+#include "ingest/slab_reader.h"
 
 namespace cryoatlas::ingest {
 
 /// Reads a .mhd or .mha file. Types that do not fit uint8/uint16 become Float32.
 /// Throws InputError naming the file and field on bad input.
 AnyVolume readMetaImage(const std::filesystem::path& path);
+/// The same file read slab by slab: uncompressed data is read a slab at a time, in place; zlib data (.zraw) is inflated whole when the reader opens. Throws as readMetaImage.
+std::unique_ptr<SlabReader> openMetaImage(const std::filesystem::path& path);
 
 }  // namespace cryoatlas::ingest

@@ -208,23 +208,27 @@ Geometry readGeometry(const NiftiHeader& h, const Dims& dims) {
     return g;
 }
 
-}  // namespace
 
-AnyVolume readNifti(const fs::path& path) {
+// The header and where the data lies. A .nii is read header first (`inflated` stays empty); a
+// .nii.gz (by its gzip magic) is inflated whole, header and data, into `inflated`.
+RawFileData describeNifti(const fs::path& path, std::vector<uint8_t>& inflated) {
     const std::string file = path.string();
-    // A .nii is read header first and its data streamed; a .nii.gz (by its gzip magic) is
-    // inflated whole, header and data.
     std::vector<uint8_t> bytes =
         readFileBytes(path, 0, std::min<uint64_t>(fileSize(path), kHeaderBytes));
     const bool gzip = bytes.size() >= 2 && bytes[0] == 0x1f && bytes[1] == 0x8b;
     if (gzip) {
         const auto compressed = readFileRest(path, 0);
-        bytes = inflateBytes(compressed.data(), compressed.size(), -1, file);
+        inflated = inflateBytes(compressed.data(), compressed.size(), -1, file);
     }
-    const NiftiHeader h(bytes.data(), bytes.size(), file);
+    const std::vector<uint8_t>& head = gzip ? inflated : bytes;
+    const NiftiHeader h(head.data(), head.size(), file);
 
     const DataType dt = parseDatatype(h.i16(kDatatype), h);
-    RawLayout layout;
+    RawFileData d;
+    d.path = path;
+    d.what = file;
+    d.extra = ExtraBytes::Allow;
+    RawLayout& layout = d.layout;
     layout.dims = readDims(h);
     layout.type = dt.type;
     layout.channels = dt.channels;
@@ -236,20 +240,35 @@ AnyVolume readNifti(const fs::path& path) {
     const double inter = finiteOrZero(h.rawF32(kSclInter));
     if (dt.channels == 1 && slope != 0.0 && !(slope == 1.0 && inter == 0.0))
         layout.scale = LinearScale{slope, inter};
-    const Geometry geometry = readGeometry(h, layout.dims);
+    d.geometry = readGeometry(h, layout.dims);
 
     const double voxOffset = h.f32(kVoxOffset, "vox_offset");
     if (voxOffset < double(kHeaderBytes) || voxOffset != std::floor(voxOffset) ||
         voxOffset > double(kMaxSize))
         throw InputError(h.what("vox_offset") + ": " + std::to_string(voxOffset) +
                          " must be a whole number of bytes, at least 348 (usually 352)");
-    const auto offset = uint64_t(voxOffset);
-    if (gzip) {
-        const size_t start = size_t(std::min<uint64_t>(offset, bytes.size()));
-        return decodeRaw(bytes.data() + start, bytes.size() - start, layout, geometry,
-                         ExtraBytes::Allow, file);
-    }
-    return readRawFile(path, int64_t(offset), layout, geometry, ExtraBytes::Allow, file);
+    d.offset = int64_t(voxOffset);
+    return d;
+}
+
+AnyVolume decodeInflated(const RawFileData& d, const std::vector<uint8_t>& inflated) {
+    const size_t start = size_t(std::min<uint64_t>(uint64_t(d.offset), inflated.size()));
+    return decodeRaw(inflated.data() + start, inflated.size() - start, d.layout, d.geometry,
+                     ExtraBytes::Allow, d.what);
+}
+
+}  // namespace
+
+AnyVolume readNifti(const fs::path& path) {
+    std::vector<uint8_t> inflated;
+    const RawFileData d = describeNifti(path, inflated);
+    return inflated.empty() ? readRawFile(d) : decodeInflated(d, inflated);
+}
+
+std::unique_ptr<SlabReader> openNifti(const fs::path& path) {
+    std::vector<uint8_t> inflated;
+    const RawFileData d = describeNifti(path, inflated);
+    return inflated.empty() ? openRawFile(d) : memoryReader(decodeInflated(d, inflated));
 }
 
 }  // namespace cryoatlas::ingest

@@ -7,10 +7,13 @@
 #include <filesystem>
 
 #include "atlas/core/volume.h"
+#include "ingest/slab_reader.h"
 
 namespace cryoatlas::ingest {
 
 /// Reads a NIfTI-1 file. Throws InputError naming the file and field on bad input.
 AnyVolume readNifti(const std::filesystem::path& path);
+/// The same file read slab by slab: a .nii is read a slab at a time, in place; a .nii.gz is inflated whole when the reader opens. Throws as readNifti.
+std::unique_ptr<SlabReader> openNifti(const std::filesystem::path& path);
 
 }  // namespace cryoatlas::ingest

@@ -392,10 +392,16 @@ std::vector<uint8_t> littleEndianBytes(const AnyVolume& volume) {
 
 namespace {
 
-// The whole read: header, layout, geometry and data. With `layers`, a first axis of kind "list"
-// is decoded as that many scalar layers (its samples interleaved per voxel, so the data is read
-// as one volume L times as wide and then split), and the key/value pairs are kept.
-std::vector<AnyVolume> readNrrdData(const fs::path& path, bool layers, NrrdLayers* extras) {
+// What the header says about the data: its layout (with a leading "list" axis folded into x when
+// `layers`), geometry and place, and whether it is gzip-compressed.
+struct NrrdData {
+    RawFileData raw;
+    bool gzip = false;
+    uint64_t start = 0;  ///< where a gzip stream starts
+    int layerCount = 1;
+};
+
+NrrdData describeNrrd(const fs::path& path, bool layers, NrrdLayers* extras) {
     const std::string file = path.string();
     const uint64_t size = fileSize(path);
     const NrrdHeader h = parseHeader(readFilePrefix(path, kMaxHeaderBytes), file, size);
@@ -406,26 +412,28 @@ std::vector<AnyVolume> readNrrdData(const fs::path& path, bool layers, NrrdLayer
 
     std::vector<int64_t> sizes;
     Axes axes;
-    RawLayout layout = readLayout(h, sizes, axes, layers);
-    const Geometry geometry = readGeometry(h, axes, int(sizes.size()));
+    NrrdData d;
+    RawLayout& layout = d.raw.layout;
+    layout = readLayout(h, sizes, axes, layers);
+    d.raw.geometry = readGeometry(h, axes, int(sizes.size()));
     const auto* kinds = h.get("kinds");
     const bool list = layers && sizes.size() == 4 && kinds &&
                       text::lower(text::split(*kinds, " \t")[0]) == "list";
-    const int layerCount = list ? layout.channels : 1;
+    d.layerCount = list ? layout.channels : 1;
     if (list) {
-        layout.dims[0] *= layerCount;
+        layout.dims[0] *= d.layerCount;
         layout.channels = 1;
     }
     if (!h.get("encoding"))
         throw InputError(file + ": the NRRD header needs an 'encoding' field (raw or gzip)");
-    const NrrdEncoding encoding = parseEncoding(*h.get("encoding"), h.what("encoding"));
+    d.gzip = parseEncoding(*h.get("encoding"), h.what("encoding")) == NrrdEncoding::Gzip;
 
     if (const auto* ls = h.get("lineskip"); ls && text::parseInt(*ls, h.what("line skip")) != 0)
         throw InputError(h.what("line skip") + ": '" + *ls + "' is not supported; valid: 0");
     int64_t byteSkip = 0;
     if (const auto* bs = h.get("byteskip"))
         byteSkip = text::parseInt(*bs, h.what("byte skip"), -1, kMaxSize);
-    if (encoding == NrrdEncoding::Gzip && byteSkip != 0)
+    if (d.gzip && byteSkip != 0)
         throw InputError(h.what("byte skip") + ": " + std::to_string(byteSkip) +
                          " is not supported with gzip encoding; valid: 0");
 
@@ -433,19 +441,29 @@ std::vector<AnyVolume> readNrrdData(const fs::path& path, bool layers, NrrdLayer
     if (!detached && !h.ended)
         throw InputError(file + ": the NRRD header has no 'data file' field, and no blank line " +
                          "before attached data");
-    const fs::path dataPath = detached ? dataFilePath(h, path) : path;
-    const std::string what = detached ? file + " (data file " + dataPath.string() + ")" : file;
-    const uint64_t start = detached ? 0 : h.dataOffset;
+    d.raw.path = detached ? dataFilePath(h, path) : path;
+    d.raw.what = detached ? file + " (data file " + d.raw.path.string() + ")" : file;
+    d.start = detached ? 0 : h.dataOffset;
+    d.raw.offset = byteSkip < 0 ? -1 : int64_t(d.start) + byteSkip;
+    d.raw.extra = detached ? ExtraBytes::Reject : ExtraBytes::Allow;
+    return d;
+}
 
-    AnyVolume all;
-    if (encoding == NrrdEncoding::Gzip) {
-        const auto compressed = readFileRest(dataPath, start);
-        all = inflateRaw(compressed.data(), compressed.size(), layout, geometry, what);
-    } else {
-        const int64_t offset = byteSkip < 0 ? -1 : int64_t(start) + byteSkip;
-        all = readRawFile(dataPath, offset, layout, geometry,
-                          detached ? ExtraBytes::Reject : ExtraBytes::Allow, what);
-    }
+AnyVolume readNrrdVoxels(const NrrdData& d) {
+    if (!d.gzip) return readRawFile(d.raw);
+    const auto compressed = readFileRest(d.raw.path, d.start);
+    return inflateRaw(compressed.data(), compressed.size(), d.raw.layout, d.raw.geometry,
+                      d.raw.what);
+}
+
+// The whole read. With `layers`, a first axis of kind "list" is decoded as that many scalar
+// layers (its samples interleaved per voxel, so the data is read as one volume L times as wide
+// and then split), and the key/value pairs are kept.
+std::vector<AnyVolume> readNrrdData(const fs::path& path, bool layers, NrrdLayers* extras) {
+    const NrrdData d = describeNrrd(path, layers, extras);
+    const int layerCount = d.layerCount;
+    const Geometry& geometry = d.raw.geometry;
+    AnyVolume all = readNrrdVoxels(d);
     std::vector<AnyVolume> out;
     if (layerCount > 1) {
         std::visit(
@@ -471,6 +489,12 @@ std::vector<AnyVolume> readNrrdData(const fs::path& path, bool layers, NrrdLayer
 }  // namespace
 
 AnyVolume readNrrd(const fs::path& path) { return std::move(readNrrdData(path, false, nullptr)[0]); }
+
+std::unique_ptr<SlabReader> openNrrd(const fs::path& path) {
+    const NrrdData d = describeNrrd(path, false, nullptr);
+    if (d.gzip) return memoryReader(readNrrdVoxels(d));
+    return openRawFile(d.raw);
+}
 
 NrrdLayers readNrrdLayers(const fs::path& path) {
     NrrdLayers out;
@@ -532,6 +556,40 @@ NrrdRawLayout probeRawNrrd(const fs::path& path) {
     return out;
 }
 
+std::string nrrdHeader(VoxelType type, const Dims& d, const Geometry& g, NrrdEncoding encoding,
+                       const NrrdExtras& extras, size_t n) {
+    const bool rgb = type == VoxelType::Rgb8;
+    const bool list = n > 1;
+    std::string header =
+        "NRRD0004\n# Complete NRRD file format specification at:\n"
+        "# http://teem.sourceforge.net/nrrd/format.html\n";
+    header += std::string("type: ") + nrrdTypeName(type) + "\n";
+    header += rgb || list ? "dimension: 4\n" : "dimension: 3\n";
+    header += extras.space.empty() ? std::string("space dimension: 3\n")
+                                   : "space: " + extras.space + "\n";
+    header += std::string("sizes: ") + (rgb ? "3 " : list ? std::to_string(n) + " " : "") +
+              std::to_string(d[0]) + " " + std::to_string(d[1]) + " " + std::to_string(d[2]) + "\n";
+    header += std::string("space directions: ") + (rgb || list ? "none " : "");
+    for (int c = 0; c < 3; ++c)
+        header += formatVector(g.direction[c] * g.spacing[c]) + (c < 2 ? " " : "\n");
+    header += std::string("kinds: ") + (rgb ? "RGB-color " : list ? "list " : "") +
+              "domain domain domain\n";
+    header += "endian: little\n";
+    header += encoding == NrrdEncoding::Gzip ? "encoding: gzip\n" : "encoding: raw\n";
+    header += "space origin: " + formatVector(g.origin) + "\n";
+    for (const auto& [key, value] : extras.keyValues) header += key + ":=" + value + "\n";
+    if (encoding == NrrdEncoding::Raw) {
+        // A comment pads the header so that raw data starts on a 64-byte boundary: readers can
+        // then memory-map the samples and load them in place (probeRawNrrd), whatever their type.
+        const size_t used = header.size() + 1;  // with the blank line that ends the header
+        size_t pad = (64 - used % 64) % 64;
+        if (pad < 2) pad += 64;
+        header += "#" + std::string(pad - 2, ' ') + "\n";
+    }
+    header += "\n";
+    return header;
+}
+
 void writeNrrd(const AnyVolume& volume, const fs::path& path, NrrdEncoding encoding) {
     writeNrrdLayers({volume}, path, {}, encoding);
 }
@@ -561,33 +619,7 @@ void writeNrrdLayers(const std::vector<AnyVolume>& layers, const fs::path& path,
             throw UsageError(path.string() + ": NRRD key/value pair '" + key +
                              "' must be one line and its key must not contain ':='");
 
-    std::string header =
-        "NRRD0004\n# Complete NRRD file format specification at:\n"
-        "# http://teem.sourceforge.net/nrrd/format.html\n";
-    header += std::string("type: ") + nrrdTypeName(type) + "\n";
-    header += rgb || list ? "dimension: 4\n" : "dimension: 3\n";
-    header += extras.space.empty() ? std::string("space dimension: 3\n")
-                                   : "space: " + extras.space + "\n";
-    header += std::string("sizes: ") + (rgb ? "3 " : list ? std::to_string(n) + " " : "") +
-              std::to_string(d[0]) + " " + std::to_string(d[1]) + " " + std::to_string(d[2]) + "\n";
-    header += std::string("space directions: ") + (rgb || list ? "none " : "");
-    for (int c = 0; c < 3; ++c)
-        header += formatVector(g.direction[c] * g.spacing[c]) + (c < 2 ? " " : "\n");
-    header += std::string("kinds: ") + (rgb ? "RGB-color " : list ? "list " : "") +
-              "domain domain domain\n";
-    header += "endian: little\n";
-    header += encoding == NrrdEncoding::Gzip ? "encoding: gzip\n" : "encoding: raw\n";
-    header += "space origin: " + formatVector(g.origin) + "\n";
-    for (const auto& [key, value] : extras.keyValues) header += key + ":=" + value + "\n";
-    if (encoding == NrrdEncoding::Raw) {
-        // A comment pads the header so that raw data starts on a 64-byte boundary: readers can
-        // then memory-map the samples and load them in place (probeRawNrrd), whatever their type.
-        const size_t n = header.size() + 1;  // with the blank line that ends the header
-        size_t pad = (64 - n % 64) % 64;
-        if (pad < 2) pad += 64;
-        header += "#" + std::string(pad - 2, ' ') + "\n";
-    }
-    header += "\n";
+    const std::string header = nrrdHeader(type, d, g, encoding, extras, n);
 
     const uint8_t* bytes = bytesOf(volume);
     size_t count = byteCount(volume);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "atlas/core/volume.h"
+#include "ingest/slab_reader.h"
 
 namespace cryoatlas::ingest {
 
@@ -18,6 +19,10 @@ enum class NrrdEncoding { Raw, Gzip };
 /// Reads a .nrrd or .nhdr file. Signed and wider types become Float32 (exact for short; int and
 /// double are rounded to float). Throws InputError naming the file and field on bad input.
 AnyVolume readNrrd(const std::filesystem::path& path);
+
+/// The same file read slab by slab: raw data is read a slab at a time, in place; gzip data cannot
+/// be read from the middle, so it is decoded whole when the reader opens. Throws as readNrrd.
+std::unique_ptr<SlabReader> openNrrd(const std::filesystem::path& path);
 
 /// A NRRD file's scalar layers and its key/value pairs ("key:=value" lines, in file order).
 struct NrrdLayers {
@@ -66,6 +71,12 @@ struct NrrdExtras {
     std::string space;
     std::vector<std::pair<std::string, std::string>> keyValues;
 };
+
+/// The header that writeNrrdLayers writes for `layers` volumes of this type, dims and geometry,
+/// up to and including the blank line that ends it (raw: padded so that the data that follows
+/// starts on a 64-byte boundary). The caller has checked the arguments.
+std::string nrrdHeader(VoxelType type, const Dims& dims, const Geometry& geometry,
+                       NrrdEncoding encoding, const NrrdExtras& extras = {}, size_t layers = 1);
 
 /// Writes scalar volumes of one type, dims and geometry as one attached .nrrd: one volume as a
 /// 3-D file, several as dimension 4 with a leading "list" axis (layers interleaved per voxel, as

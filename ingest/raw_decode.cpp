@@ -108,13 +108,15 @@ void convertSamples(const uint8_t* src, size_t n, const RawLayout& l, D* dst) {
     });
 }
 
-void checkFinite(const Volume<float>& v, const std::string& what) {
+// zOffset: where v's first slice lies in the file's volume (for slabs); the count is v's.
+void checkFinite(const Volume<float>& v, int64_t zOffset, const std::string& what) {
     const float* p = v.data();
     for (int64_t i = 0; i < v.size(); ++i) {
         if (std::isfinite(p[i])) continue;
         int64_t count = 0;
         for (int64_t j = i; j < v.size(); ++j) count += std::isfinite(p[j]) ? 0 : 1;
-        const int64_t x = i % v.strideY(), y = (i / v.strideY()) % v.dim(1), z = i / v.strideZ();
+        const int64_t x = i % v.strideY(), y = (i / v.strideY()) % v.dim(1),
+                      z = zOffset + i / v.strideZ();
         throw InputError(what + ": voxel data holds " + std::to_string(count) +
                          " NaN or infinite values (the first at voxel " + std::to_string(x) + "," +
                          std::to_string(y) + "," + std::to_string(z) +
@@ -122,20 +124,16 @@ void checkFinite(const Volume<float>& v, const std::string& what) {
     }
 }
 
-uint8_t* mutableBytes(AnyVolume& v) {
-    return std::visit([](auto& vol) { return reinterpret_cast<uint8_t*>(vol.data()); }, v);
-}
-
-// The one decoding routine: pull(dst, n) must deliver the next n bytes of raw data.
+// The one decoding routine: pull(dst, n) must deliver the next n bytes of raw data, which fill
+// `out` (of the layout's decoded type; its dims give the voxel count). zOffset: out's first slice
+// in the file's volume, for messages.
 template <typename Pull>
-AnyVolume decodeFrom(Pull&& pull, const RawLayout& layout, const Geometry& geometry,
-                     const std::string& what) {
-    const VoxelType type = decodedVoxelType(layout, what);
-    AnyVolume out = makeVolume(type, layout.dims, geometry);
-    if (isDirectLayout(layout, type)) {
-        pull(mutableBytes(out), byteCount(out));
+void decodeInto(Pull&& pull, const RawLayout& layout, AnyVolume& out, int64_t zOffset,
+                const std::string& what) {
+    if (isDirectLayout(layout, voxelTypeOf(out))) {
+        pull(bytesOf(out), byteCount(out));
     } else {
-        const size_t voxels = size_t(voxelCount(layout.dims));
+        const size_t voxels = size_t(voxelCount(dimsOf(out)));
         const size_t bytesPer = sampleBytes(layout.type);
         std::vector<uint8_t> chunk(std::min(voxels, kChunkSamples) * bytesPer);
         std::visit(
@@ -152,7 +150,14 @@ AnyVolume decodeFrom(Pull&& pull, const RawLayout& layout, const Geometry& geome
             },
             out);
     }
-    if (type == VoxelType::Float32) checkFinite(std::get<Volume<float>>(out), what);
+    if (auto* f = std::get_if<Volume<float>>(&out)) checkFinite(*f, zOffset, what);
+}
+
+template <typename Pull>
+AnyVolume decodeFrom(Pull&& pull, const RawLayout& layout, const Geometry& geometry,
+                     const std::string& what) {
+    AnyVolume out = makeVolume(decodedVoxelType(layout, what), layout.dims, geometry);
+    decodeInto(pull, layout, out, 0, what);
     return out;
 }
 
@@ -264,23 +269,68 @@ AnyVolume decodeRaw(const uint8_t* data, size_t bytes, const RawLayout& layout,
         layout, checkedGeometry(geometry, what), what);
 }
 
-AnyVolume readRawFile(const fs::path& path, int64_t offset, const RawLayout& layout,
-                      const Geometry& geometry, ExtraBytes extra, const std::string& what) {
-    const uint64_t size = fileSize(path);
-    const uint64_t need = uint64_t(rawByteCount(layout, what));
-    uint64_t start = 0;
-    if (offset < 0) {
-        checkByteCount(size, layout, ExtraBytes::Allow, what);
-        start = size - need;
-    } else {
-        start = uint64_t(offset);
-        checkByteCount(size > start ? size - start : 0, layout, extra, what);
+namespace {
+
+// Where the data of `d` starts in its file, after checking that the file holds it.
+uint64_t dataStart(const RawFileData& d) {
+    const uint64_t size = fileSize(d.path);
+    if (d.offset < 0) {
+        checkByteCount(size, d.layout, ExtraBytes::Allow, d.what);
+        return size - uint64_t(rawByteCount(d.layout, d.what));
     }
-    const Geometry g = checkedGeometry(geometry, what);
-    std::ifstream f = openFile(path);
+    const auto start = uint64_t(d.offset);
+    checkByteCount(size > start ? size - start : 0, d.layout, d.extra, d.what);
+    return start;
+}
+
+class RawFileReader final : public SlabReader {
+public:
+    explicit RawFileReader(const RawFileData& d)
+        : mData(d),
+          mType(decodedVoxelType(d.layout, d.what)),
+          mStart(dataStart(d)),
+          mGeometry(checkedGeometry(d.geometry, d.what)) {}
+    VoxelType type() const override { return mType; }
+    const Dims& dims() const override { return mData.layout.dims; }
+    Geometry geometry() const override { return mGeometry; }
+    void read(int64_t z0, AnyVolume& slab, Progress& progress, bool) override {
+        const Dims& d = dims();
+        const Dims& s = dimsOf(slab);
+        if (voxelTypeOf(slab) != mType || s[0] != d[0] || s[1] != d[1] || z0 < 0 ||
+            z0 + s[2] > d[2])
+            throw UsageError("a slab of " + formatDims(s) + " at z = " + std::to_string(z0) +
+                             " does not fit " + mData.what + " (" + formatDims(d) + ")");
+        RawLayout slabLayout = mData.layout;
+        slabLayout.dims = s;
+        const uint64_t sliceBytes = uint64_t(d[0] * d[1]) * uint64_t(mData.layout.channels) *
+                                    sampleBytes(mData.layout.type);
+        std::ifstream f = openFile(mData.path);
+        f.seekg(std::streamoff(mStart + uint64_t(z0) * sliceBytes));
+        decodeInto([&](uint8_t* dst, size_t n) { readExactly(f, dst, n, mData.path); },
+                   slabLayout, slab, z0, mData.what);
+        progress.advance(s[2]);
+    }
+
+private:
+    RawFileData mData;
+    VoxelType mType;
+    uint64_t mStart;
+    Geometry mGeometry;
+};
+
+}  // namespace
+
+AnyVolume readRawFile(const RawFileData& d) {
+    const uint64_t start = dataStart(d);
+    const Geometry g = checkedGeometry(d.geometry, d.what);
+    std::ifstream f = openFile(d.path);
     f.seekg(std::streamoff(start));
-    return decodeFrom([&](uint8_t* dst, size_t n) { readExactly(f, dst, n, path); }, layout, g,
-                      what);
+    return decodeFrom([&](uint8_t* dst, size_t n) { readExactly(f, dst, n, d.path); }, d.layout,
+                      g, d.what);
+}
+
+std::unique_ptr<SlabReader> openRawFile(const RawFileData& d) {
+    return std::make_unique<RawFileReader>(d);
 }
 
 AnyVolume inflateRaw(const uint8_t* data, size_t bytes, const RawLayout& layout,

@@ -22,6 +22,7 @@
 #include <glm/glm.hpp>
 
 #include "atlas/core/volume.h"
+#include "ingest/slab_reader.h"
 
 namespace cryoatlas::ingest {
 
@@ -82,12 +83,21 @@ int64_t rawByteCount(const RawLayout& layout, const std::string& what);
 AnyVolume decodeRaw(const uint8_t* data, size_t bytes, const RawLayout& layout,
                     const Geometry& geometry, ExtraBytes extra, const std::string& what);
 
-/// Like decodeRaw, for data that starts `offset` bytes into `path` and runs to its end; offset -1
-/// means "the last rawByteCount bytes of the file" (NRRD byte skip -1, MetaImage HeaderSize -1).
-/// Reads in chunks, so memory is the volume plus a few MiB.
-AnyVolume readRawFile(const std::filesystem::path& path, int64_t offset, const RawLayout& layout,
-                      const Geometry& geometry, ExtraBytes extra, const std::string& what);
-
+/// Uncompressed voxel data in a file: what a reader's header says, before any voxel is read.
+struct RawFileData {
+    std::filesystem::path path;
+    int64_t offset = 0;  ///< where voxel 0 starts; -1: the file's last rawByteCount bytes (NRRD
+                         ///< byte skip -1, MetaImage HeaderSize -1)
+    ExtraBytes extra = ExtraBytes::Allow;  ///< bytes after the data
+    RawLayout layout;
+    Geometry geometry;
+    std::string what;  ///< names the file in messages
+};
+/// Like decodeRaw, for the data of `d`. Reads in chunks, so memory is the volume plus a few MiB.
+AnyVolume readRawFile(const RawFileData& d);
+/// The same data read slab by slab: the sizes and the geometry are checked when it opens, and
+/// each slab reads only its own bytes (memory: the slab plus a few MiB).
+std::unique_ptr<SlabReader> openRawFile(const RawFileData& d);
 /// Like decodeRaw, for a zlib or gzip stream that must inflate to exactly rawByteCount bytes.
 AnyVolume inflateRaw(const uint8_t* data, size_t bytes, const RawLayout& layout,
                      const Geometry& geometry, const std::string& what);

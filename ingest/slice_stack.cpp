@@ -133,49 +133,74 @@ std::vector<fs::path> listSliceFiles(const std::vector<std::string>& inputs,
     return kept;
 }
 
-AnyVolume readSliceStack(const std::vector<fs::path>& files, Progress& progress, bool threaded) {
-    if (files.empty()) throw UsageError("no slice files given");
-    SliceSpec first;
-    {
-        auto in = openSlice(files[0]);
-        first = openSpec(*in, files[0]);
+namespace {
+
+class SliceStackReader final : public SlabReader {
+public:
+    explicit SliceStackReader(std::vector<fs::path> files) : mFiles(std::move(files)) {
+        if (mFiles.empty()) throw UsageError("no slice files given");
+        auto in = openSlice(mFiles[0]);
+        mFirst = openSpec(*in, mFiles[0]);
+        mDims = {mFirst.width, mFirst.height, int64_t(mFiles.size())};
+        mType = mFirst.channels == 3 ? VoxelType::Rgb8
+                : mFirst.sixteenBit  ? VoxelType::UInt16
+                                     : VoxelType::UInt8;
     }
-    const Dims dims{first.width, first.height, int64_t(files.size())};
-    AnyVolume volume = first.channels == 3 ? AnyVolume(Volume<Rgb8>(dims))
-                       : first.sixteenBit  ? AnyVolume(Volume<uint16_t>(dims))
-                                           : AnyVolume(Volume<uint8_t>(dims));
-    const int64_t pixels = int64_t(first.width) * first.height;
-    progress.begin("reading slices", int64_t(files.size()), "slices");
-    std::visit([&](auto& vol) {
-        using T = typename std::decay_t<decltype(vol)>::value_type;
-        parallelFor(0, int64_t(files.size()), 1, [&](int64_t z) {
-            const fs::path& file = files[size_t(z)];
-            auto in = openSlice(file);
-            const SliceSpec s = openSpec(*in, file);
-            if (s.width != first.width || s.height != first.height ||
-                s.channels != first.channels || s.sixteenBit != first.sixteenBit)
-                throw InputError("slice " + file.string() + " is " + describe(s) +
-                                 ", but the first slice " + files[0].string() + " is " +
-                                 describe(first) + "; every slice must match the first");
-            if constexpr (std::is_same_v<T, Rgb8>) {
-                if (!s.sixteenBit) {
-                    in->read(s.channels, 8, vol.slice(z));
-                } else {
-                    // 16-bit colour: round to 8 bits (Rgb8 is the colour voxel type).
-                    std::vector<uint16_t> wide(size_t(pixels) * 3);
-                    in->read(s.channels, 16, wide.data());
-                    uint8_t* dst = reinterpret_cast<uint8_t*>(vol.slice(z));
-                    for (size_t i = 0; i < wide.size(); ++i)
-                        dst[i] = uint8_t((uint32_t(wide[i]) * 255 + 32767) / 65535);
+    VoxelType type() const override { return mType; }
+    const Dims& dims() const override { return mDims; }
+
+    void read(int64_t z0, AnyVolume& slab, Progress& progress, bool threaded) override {
+        const Dims& sd = dimsOf(slab);
+        if (voxelTypeOf(slab) != mType || sd[0] != mDims[0] || sd[1] != mDims[1] || z0 < 0 ||
+            z0 + sd[2] > mDims[2])
+            throw UsageError("a slab of " + formatDims(sd) + " at z = " + std::to_string(z0) +
+                             " does not fit the slice stack of " + formatDims(mDims));
+        const int64_t pixels = mDims[0] * mDims[1];
+        std::visit([&](auto& vol) {
+            using T = typename std::decay_t<decltype(vol)>::value_type;
+            parallelFor(0, sd[2], 1, [&](int64_t z) {
+                const fs::path& file = mFiles[size_t(z0 + z)];
+                auto in = openSlice(file);
+                const SliceSpec s = openSpec(*in, file);
+                if (s.width != mFirst.width || s.height != mFirst.height ||
+                    s.channels != mFirst.channels || s.sixteenBit != mFirst.sixteenBit)
+                    throw InputError("slice " + file.string() + " is " + describe(s) +
+                                     ", but the first slice " + mFiles[0].string() + " is " +
+                                     describe(mFirst) + "; every slice must match the first");
+                if constexpr (std::is_same_v<T, Rgb8>) {
+                    if (!s.sixteenBit) {
+                        in->read(s.channels, 8, vol.slice(z));
+                    } else {
+                        // 16-bit colour: round to 8 bits (Rgb8 is the colour voxel type).
+                        std::vector<uint16_t> wide(size_t(pixels) * 3);
+                        in->read(s.channels, 16, wide.data());
+                        uint8_t* dst = reinterpret_cast<uint8_t*>(vol.slice(z));
+                        for (size_t i = 0; i < wide.size(); ++i)
+                            dst[i] = uint8_t((uint32_t(wide[i]) * 255 + 32767) / 65535);
+                    }
+                } else if constexpr (!std::is_same_v<T, float>) {
+                    in->read(s.channels, std::is_same_v<T, uint16_t> ? 16 : 8, vol.slice(z));
                 }
-            } else {
-                in->read(s.channels, std::is_same_v<T, uint16_t> ? 16 : 8, vol.slice(z));
-            }
-            progress.advance();
-        }, threaded);
-    }, volume);
-    progress.end();
-    return volume;
+                progress.advance();
+            }, threaded);
+        }, slab);
+    }
+
+private:
+    std::vector<fs::path> mFiles;
+    SliceSpec mFirst;
+    Dims mDims{0, 0, 0};
+    VoxelType mType = VoxelType::UInt8;
+};
+
+}  // namespace
+
+std::unique_ptr<SlabReader> openSliceStack(const std::vector<fs::path>& files) {
+    return std::make_unique<SliceStackReader>(files);
+}
+
+AnyVolume readSliceStack(const std::vector<fs::path>& files, Progress& progress, bool threaded) {
+    return readWhole(*openSliceStack(files), "slices", progress, threaded);
 }
 
 void writeSliceImage(const AnyVolume& volume, int64_t z, const fs::path& path, double lo,

@@ -10,6 +10,7 @@
 
 #include "atlas/core/progress.h"
 #include "atlas/core/volume.h"
+#include "ingest/slab_reader.h"
 
 namespace cryoatlas::ingest {
 
@@ -19,6 +20,11 @@ namespace cryoatlas::ingest {
 /// nothing is left, or when a `skip` name matches no file.
 std::vector<std::filesystem::path> listSliceFiles(const std::vector<std::string>& inputs,
                                                   const std::vector<std::string>& skip = {});
+
+/// Opens the files as slices z = 0, 1, ... of one volume, reading only the first file's header
+/// (type and size) now; each slab read checks its files against the first. Types as
+/// readSliceStack. Throws InputError naming the first file when it cannot be read.
+std::unique_ptr<SlabReader> openSliceStack(const std::vector<std::filesystem::path>& files);
 
 /// Reads the files as slices z = 0, 1, ... Grey 8-bit gives UInt8, grey 16-bit UInt16, RGB 8-bit
 /// Rgb8 (16-bit RGB is rounded to 8 bits). Throws InputError naming the first file that cannot be

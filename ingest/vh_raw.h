@@ -8,6 +8,7 @@
 
 #include "atlas/core/progress.h"
 #include "atlas/core/volume.h"
+#include "ingest/slab_reader.h"
 
 namespace cryoatlas::ingest {
 
@@ -19,6 +20,23 @@ struct VhRawLayout {
 struct VhRawResult {
     Volume<Rgb8> volume;
     std::vector<int64_t> missingSlices;  ///< z indices of all-zero slices
+};
+
+/// The files as slices of one volume, read slab by slab. Opening checks every file's size (so a
+/// wrong layout or a short file fails before anything is read); missingSlices() lists the
+/// all-zero slices among those read so far, in z order.
+class VhRawReader final : public SlabReader {
+public:
+    VhRawReader(std::vector<std::filesystem::path> files, const VhRawLayout& layout);
+    VoxelType type() const override { return VoxelType::Rgb8; }
+    const Dims& dims() const override { return mDims; }
+    void read(int64_t z0, AnyVolume& slab, Progress& progress, bool threaded) override;
+    std::vector<int64_t> missingSlices() const;
+
+private:
+    std::vector<std::filesystem::path> mFiles;
+    Dims mDims{0, 0, 0};
+    std::vector<uint8_t> mMissing;  ///< per slice: 1 when read and all zero
 };
 
 /// Reads the files in the given order (one slice each, z = position in `files`). Every file must

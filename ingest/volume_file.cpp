@@ -29,6 +29,16 @@ Format formatOf(const std::filesystem::path& path) {
 
 bool isVolumeFile(const std::filesystem::path& path) { return formatOf(path) != Format::None; }
 
+namespace {
+
+[[noreturn]] void unknownFormat(const std::filesystem::path& path) {
+    throw InputError(path.string() +
+                     ": not a known volume file; valid extensions: .nrrd, .nhdr, .mhd, .mha, .nii, "
+                     ".nii.gz");
+}
+
+}  // namespace
+
 AnyVolume readVolumeFile(const std::filesystem::path& path) {
     switch (formatOf(path)) {
         case Format::Nrrd:
@@ -40,9 +50,21 @@ AnyVolume readVolumeFile(const std::filesystem::path& path) {
         case Format::None:
             break;
     }
-    throw InputError(path.string() +
-                     ": not a known volume file; valid extensions: .nrrd, .nhdr, .mhd, .mha, .nii, "
-                     ".nii.gz");
+    unknownFormat(path);
+}
+
+std::unique_ptr<SlabReader> openVolumeFile(const std::filesystem::path& path) {
+    switch (formatOf(path)) {
+        case Format::Nrrd:
+            return openNrrd(path);
+        case Format::MetaImage:
+            return openMetaImage(path);
+        case Format::Nifti:
+            return openNifti(path);
+        case Format::None:
+            break;
+    }
+    unknownFormat(path);
 }
 
 }  // namespace cryoatlas::ingest

@@ -61,12 +61,14 @@ std::string hashFile(const std::filesystem::path& path) {
     return h.hex();
 }
 
+std::string volumeHashHeader(VoxelType type, const Dims& dims) {
+    return "cryoatlas-volume-v1 " + std::string(voxelTypeName(type)) + " " + formatDims(dims) +
+           "\n";
+}
+
 std::string hashVolume(const AnyVolume& volume) {
     Sha256 h;
-    const Dims& d = dimsOf(volume);
-    const std::string header = "cryoatlas-volume-v1 " + std::string(voxelTypeName(voxelTypeOf(volume))) +
-                               " " + formatDims(d) + "\n";
-    h.update(header);
+    h.update(volumeHashHeader(voxelTypeOf(volume), dimsOf(volume)));
     h.update(bytesOf(volume), byteCount(volume));
     return h.hex();
 }

@@ -37,5 +37,7 @@ std::string hashFile(const std::filesystem::path& path);
 /// Content hash of a volume: its voxel type, dims and voxel bytes (not its geometry, so the same
 /// voxels at another spacing hash the same; geometry is recorded beside the hash).
 std::string hashVolume(const AnyVolume& volume);
+/// What hashVolume hashes before the voxel bytes, for hashing a volume slab by slab.
+std::string volumeHashHeader(VoxelType type, const Dims& dims);
 
 }  // namespace cryoatlas

@@ -27,6 +27,10 @@ const uint8_t* bytesOf(const AnyVolume& v) {
         [](const auto& vol) { return reinterpret_cast<const uint8_t*>(vol.data()); }, v);
 }
 
+uint8_t* bytesOf(AnyVolume& v) {
+    return std::visit([](auto& vol) { return reinterpret_cast<uint8_t*>(vol.data()); }, v);
+}
+
 size_t byteCount(const AnyVolume& v) {
     return std::visit([](const auto& vol) { return vol.bytes(); }, v);
 }

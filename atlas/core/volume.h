@@ -95,6 +95,7 @@ const Geometry& geometryOf(const AnyVolume& v);
 Geometry& geometryOf(AnyVolume& v);
 /// Raw voxel bytes of whichever volume the variant holds.
 const uint8_t* bytesOf(const AnyVolume& v);
+uint8_t* bytesOf(AnyVolume& v);
 size_t byteCount(const AnyVolume& v);
 /// An empty volume of the given type and dims, zero-filled.
 AnyVolume makeVolume(VoxelType t, const Dims& dims, const Geometry& g = {});

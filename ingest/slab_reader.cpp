@@ -1,0 +1,55 @@
+#include "ingest/slab_reader.h"
+
+#include <cstring>
+
+#include "atlas/core/error.h"
+
+namespace cryoatlas::ingest {
+
+namespace {
+
+class MemoryReader final : public SlabReader {
+public:
+    explicit MemoryReader(const AnyVolume& volume) : mVolume(volume) {}
+    explicit MemoryReader(AnyVolume&& volume) : mOwned(std::move(volume)), mVolume(mOwned) {}
+    VoxelType type() const override { return voxelTypeOf(mVolume); }
+    const Dims& dims() const override { return dimsOf(mVolume); }
+    Geometry geometry() const override { return geometryOf(mVolume); }
+    void read(int64_t z0, AnyVolume& slab, Progress& progress, bool) override {
+        const Dims& d = dims();
+        const Dims& s = dimsOf(slab);
+        if (voxelTypeOf(slab) != type() || s[0] != d[0] || s[1] != d[1] || z0 < 0 ||
+            z0 + s[2] > d[2])
+            throw UsageError("a slab of " + formatDims(s) + " at z = " + std::to_string(z0) +
+                             " does not fit the volume of " + formatDims(d));
+        const size_t sliceBytes = size_t(d[0] * d[1]) * voxelBytes(type());
+        std::memcpy(bytesOf(slab), bytesOf(mVolume) + size_t(z0) * sliceBytes,
+                    size_t(s[2]) * sliceBytes);
+        progress.advance(s[2]);
+    }
+
+private:
+    AnyVolume mOwned;
+    const AnyVolume& mVolume;
+};
+
+}  // namespace
+
+std::unique_ptr<SlabReader> memoryReader(const AnyVolume& volume) {
+    return std::make_unique<MemoryReader>(volume);
+}
+
+std::unique_ptr<SlabReader> memoryReader(AnyVolume&& volume) {
+    return std::make_unique<MemoryReader>(std::move(volume));
+}
+
+AnyVolume readWhole(SlabReader& reader, const std::string& label, Progress& progress,
+                    bool threaded) {
+    AnyVolume v = makeVolume(reader.type(), reader.dims(), reader.geometry());
+    progress.begin("reading " + label, reader.dims()[2], "slices");
+    reader.read(0, v, progress, threaded);
+    progress.end();
+    return v;
+}
+
+}  // namespace cryoatlas::ingest
