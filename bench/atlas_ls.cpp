@@ -43,7 +43,11 @@ store::Atlas build(const fs::path& dir, int entries, int versions) {
     s.geometry.spacing = {0.5, 0.5, 1.0};
     s.contentHash = sha256Hex("bench source");
     s.provenance = {{"kind", "bench"}};
-    a.addSource(s, [](const fs::path& p) { std::FILE* f = std::fopen(p.c_str(), "wb"); std::fclose(f); });
+    a.addSource(s, [](const fs::path& p, store::SourceRecord&) {
+        std::FILE* f = std::fopen(p.c_str(), "wb");
+        std::fclose(f);
+        return std::string();
+    });
     for (int g = 0; g < 20; ++g) {
         store::CommitRequest rq;
         rq.entry = "system_" + std::to_string(g);

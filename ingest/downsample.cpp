@@ -11,16 +11,9 @@ namespace {
 
 template <typename T>
 Volume<T> blockAverage(const Volume<T>& in, const BlockSize& b, bool threaded) {
-    const Dims& d = in.dims();
-    const Dims od{d[0] / b[0], d[1] / b[1], d[2] / b[2]};
-    Geometry g = in.geometry();
-    // The first output voxel's centre is the centre of the first block: (b - 1) / 2 input voxels
-    // along each index axis from the input's first centre.
-    glm::dvec3 shift{0.0};
-    for (int a = 0; a < 3; ++a) shift[a] = g.spacing[a] * double(b[a] - 1) / 2.0;
-    g.origin += g.direction * shift;
-    for (int a = 0; a < 3; ++a) g.spacing[a] *= double(b[a]);
-    Volume<T> out(od, T{}, g);
+    const DownsampledGrid grid = downsampledGrid(in.dims(), in.geometry(), b);
+    const Dims& od = grid.dims;
+    Volume<T> out = Volume<T>::uninitialised(od, grid.geometry);
 
     constexpr int channels = std::is_same_v<T, Rgb8> ? 3 : 1;
     using Acc = std::conditional_t<std::is_same_v<T, float>, double, uint64_t>;
@@ -63,8 +56,7 @@ Volume<T> blockAverage(const Volume<T>& in, const BlockSize& b, bool threaded) {
 
 }  // namespace
 
-AnyVolume downsample(const AnyVolume& volume, const BlockSize& block, bool threaded) {
-    const Dims& d = dimsOf(volume);
+DownsampledGrid downsampledGrid(const Dims& d, const Geometry& geometry, const BlockSize& block) {
     for (int a = 0; a < 3; ++a) {
         if (block[a] < 1)
             throw UsageError(std::string("down-sampling block size along ") + "xyz"[a] +
@@ -74,6 +66,18 @@ AnyVolume downsample(const AnyVolume& volume, const BlockSize& block, bool threa
                              std::to_string(block[a]) + ") exceeds the volume's " +
                              std::to_string(d[a]) + " voxels");
     }
+    DownsampledGrid out{{d[0] / block[0], d[1] / block[1], d[2] / block[2]}, geometry};
+    // The first output voxel's centre is the centre of the first block: (b - 1) / 2 input voxels
+    // along each index axis from the input's first centre.
+    Geometry& g = out.geometry;
+    glm::dvec3 shift{0.0};
+    for (int a = 0; a < 3; ++a) shift[a] = g.spacing[a] * double(block[a] - 1) / 2.0;
+    g.origin += g.direction * shift;
+    for (int a = 0; a < 3; ++a) g.spacing[a] *= double(block[a]);
+    return out;
+}
+
+AnyVolume downsample(const AnyVolume& volume, const BlockSize& block, bool threaded) {
     return std::visit([&](const auto& v) -> AnyVolume { return blockAverage(v, block, threaded); },
                       volume);
 }

@@ -14,6 +14,14 @@ namespace cryoatlas::ingest {
 /// Block sizes along x, y, z; each >= 1.
 using BlockSize = std::array<int64_t, 3>;
 
+/// The dims and geometry that down-sampling a volume of `dims` and `geometry` gives. Throws
+/// UsageError when a block size is < 1 or larger than the volume along that axis.
+struct DownsampledGrid {
+    Dims dims;
+    Geometry geometry;
+};
+DownsampledGrid downsampledGrid(const Dims& dims, const Geometry& geometry, const BlockSize& block);
+
 /// Block-averaged copy of `volume`. Throws UsageError when a block size is < 1 or larger than
 /// the volume along that axis. Threaded over output slices; the result does not depend on it.
 AnyVolume downsample(const AnyVolume& volume, const BlockSize& block, bool threaded = true);

@@ -183,14 +183,13 @@ bool Atlas::hasSource(const std::string& name) const {
     return st.step();
 }
 
-SourceRecord Atlas::addSource(SourceRecord record,
-                              const std::function<void(const fs::path&)>& writeBlob) {
+SourceRecord Atlas::addSource(SourceRecord record, const BlobWriter& writeBlob) {
     if (hasSource(record.name))
         throw ConflictError("source '" + record.name + "' already exists in atlas " +
                                 mDir.string() + "; choose another name",
                             "name");
     TempBlob tmp = mBlobs->newTemp(".nrrd");
-    writeBlob(tmp.path());
+    const std::string written = writeBlob(tmp.path(), record);
 
     // Adopting under the write lock keeps gc (which holds it too) from removing the blob before
     // the row that references it commits.
@@ -199,7 +198,7 @@ SourceRecord Atlas::addSource(SourceRecord record,
         throw ConflictError("source '" + record.name + "' already exists in atlas " +
                                 mDir.string() + "; choose another name",
                             "name");
-    record.blob = mBlobs->adopt(tmp).hash;
+    record.blob = mBlobs->adopt(tmp, written).hash;
     record.createdAt = utcNow();
     const int64_t event = appendEvent(
         "ingest", record.name,

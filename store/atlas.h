@@ -78,11 +78,14 @@ public:
     const BlobStore& blobs() const { return *mBlobs; }
     int schemaVersion() const;
 
-    /// Stores a new source. `writeBlob(path)` must write the voxel blob to the given temp path;
-    /// it runs only after the name was checked free. The source row and an "ingest" event commit
-    /// in one transaction. Throws ConflictError when the name exists.
-    SourceRecord addSource(SourceRecord record,
-                           const std::function<void(const std::filesystem::path&)>& writeBlob);
+    /// Stores a new source. `writeBlob(path, record)` must write the voxel blob to the given temp
+    /// path; it runs only after the name was checked free, and may complete the record with what
+    /// is known only once the voxels have passed (a streamed source's content hash). It returns
+    /// the SHA-256 of the bytes it wrote when it computed it as it wrote them (so that the blob
+    /// is not read back), or "" to have the file hashed. The source row and an "ingest" event
+    /// commit in one transaction. Throws ConflictError when the name exists.
+    using BlobWriter = std::function<std::string(const std::filesystem::path&, SourceRecord&)>;
+    SourceRecord addSource(SourceRecord record, const BlobWriter& writeBlob);
     /// Records a registration of `moving` to `fixed`; the moving source's world transform becomes
     /// fixed's world transform composed with fixedFromMoving.
     SourceRecord addRegistration(const std::string& moving, const std::string& fixed,

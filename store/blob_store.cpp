@@ -75,10 +75,10 @@ fs::path BlobStore::existingPath(const std::string& hash, const std::string& who
     return p;
 }
 
-BlobStore::Adopted BlobStore::adopt(TempBlob& temp) const {
+BlobStore::Adopted BlobStore::adopt(TempBlob& temp, const std::string& sha256) const {
     const fs::path& tempFile = temp.path();
     Adopted a;
-    a.hash = hashFile(tempFile);
+    a.hash = sha256.empty() ? hashFile(tempFile) : sha256;
     const fs::path target = pathOf(a.hash);
     std::error_code ec;
     if (fs::exists(target)) return a;  // the TempBlob removes the duplicate

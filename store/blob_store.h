@@ -43,7 +43,9 @@ public:
     };
     /// Hashes the finished temp file, makes it durable and moves it to its content address (or
     /// drops it when that blob exists). Throws IoError on any failed write, fsync or rename.
-    Adopted adopt(TempBlob& temp) const;
+    /// `sha256`, when given, is the hash of the bytes the caller wrote (computed as it wrote
+    /// them), so that a large blob is not read back; verify checks it like any other.
+    Adopted adopt(TempBlob& temp, const std::string& sha256 = "") const;
     /// Where the blob with this hash lives (whether or not it exists).
     std::filesystem::path pathOf(const std::string& hash) const;
     /// Where the blob lives, which must exist: VerificationError "<who>: its blob H is missing

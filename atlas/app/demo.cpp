@@ -26,14 +26,18 @@ store::SourceRecord ingestStack(store::Atlas& atlas, const Execution& exec, cons
                                 const std::string& name, const std::string& modality,
                                 const nlohmann::json& grid) {
     const auto files = ingest::listSliceFiles({dir.string()});
-    AnyVolume v = exec.run([&] { return ingest::readSliceStack(files, exec.progress()); });
-    geometryOf(v).spacing = vec3(grid.at("spacing"));
-    geometryOf(v).origin = vec3(grid.at("origin"));
-    return storeSource(atlas, name, modality, v,
-                       {{"kind", "slice-stack"},
-                        {"directory", fs::absolute(dir).string()},
-                        {"files", files.size()},
-                        {"generator", "cryoatlas phantom"}});
+    const auto reader = ingest::openSliceStack(files);
+    Geometry g;
+    g.spacing = vec3(grid.at("spacing"));
+    g.origin = vec3(grid.at("origin"));
+    return exec.run([&] {
+        return storeSource(atlas, name, modality, *reader, g,
+                           {{"kind", "slice-stack"},
+                            {"directory", fs::absolute(dir).string()},
+                            {"files", files.size()},
+                            {"generator", "cryoatlas phantom"}},
+                           {}, exec.progress());
+    });
 }
 
 /// Where each example entry sits in the demo's part-of hierarchy, with its tags and, where the

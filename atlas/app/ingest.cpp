@@ -1,6 +1,7 @@
 #include "atlas/app/ingest.h"
 
 #include <filesystem>
+#include <memory>
 
 #include "atlas/app/source_io.h"
 #include "atlas/core/error.h"
@@ -34,57 +35,64 @@ store::SourceRecord ingestSource(store::Atlas& atlas, const IngestRequest& o, co
                                 atlas.dir().string() + "; choose another name",
                             "name");
     return exec.run([&] {
-        AnyVolume volume;
+        std::unique_ptr<ingest::SlabReader> reader;
+        ingest::VhRawReader* vhRaw = nullptr;
         nlohmann::json provenance;
         bool fileGeometry = false;
         if (o.inputs.size() == 1 && ingest::isVolumeFile(o.inputs[0])) {
             if (!o.skip.empty())
                 throw UsageError("skip applies to slice stacks, not volume files", "skip");
-            volume = ingest::readVolumeFile(o.inputs[0]);
+            reader = ingest::openVolumeFile(o.inputs[0]);
             fileGeometry = true;
             provenance = {{"kind", "volume-file"}, {"files", {fs::absolute(o.inputs[0]).string()}}};
-        } else if (isVhRaw(o.inputs)) {
-            ingest::VhRawLayout layout;
-            layout.width = o.rawWidth;
-            layout.height = o.rawHeight;
-            const auto files = ingest::listSliceFiles(o.inputs, o.skip);
-            auto r = ingest::readVhRawSlices(files, layout, exec.progress());
-            if (!r.missingSlices.empty()) {
-                std::string list;
-                for (int64_t z : r.missingSlices) list += (list.empty() ? "" : ", ") + std::to_string(z);
-                log::warning(std::to_string(r.missingSlices.size()) +
-                             " all-zero (missing) slice(s) kept as zeros at z = " + list);
-            }
-            volume = std::move(r.volume);
-            nlohmann::json names = nlohmann::json::array();
-            for (const auto& f : files) names.push_back(f.filename().string());
-            provenance = {{"kind", "vh-raw"},
-                          {"directory", fs::absolute(files[0]).parent_path().string()},
-                          {"files", names},
-                          {"missingSlices", r.missingSlices}};
         } else {
             const auto files = ingest::listSliceFiles(o.inputs, o.skip);
-            volume = ingest::readSliceStack(files, exec.progress());
             nlohmann::json names = nlohmann::json::array();
             for (const auto& f : files) names.push_back(f.filename().string());
-            provenance = {{"kind", "slice-stack"},
-                          {"directory", fs::absolute(files[0]).parent_path().string()},
-                          {"files", names},
-                          {"skipped", o.skip}};
+            provenance = {{"directory", fs::absolute(files[0]).parent_path().string()},
+                          {"files", names}};
+            if (isVhRaw(o.inputs)) {
+                ingest::VhRawLayout layout;
+                layout.width = o.rawWidth;
+                layout.height = o.rawHeight;
+                auto raw = std::make_unique<ingest::VhRawReader>(files, layout);
+                vhRaw = raw.get();
+                reader = std::move(raw);
+                provenance["kind"] = "vh-raw";
+            } else {
+                reader = ingest::openSliceStack(files);
+                provenance["kind"] = "slice-stack";
+                provenance["skipped"] = o.skip;
+            }
         }
         exec.checkCancelled();
-        Geometry& g = geometryOf(volume);
+        Geometry g = reader->geometry();
         if (o.spacing) {
             if (fileGeometry)
                 exec.info("the given spacing overrides the spacing recorded in " + o.inputs[0]);
             g.spacing = *o.spacing;
         }
         if (o.origin) g.origin = *o.origin;
-        if (o.downsample != ingest::BlockSize{1, 1, 1}) {
-            volume = ingest::downsample(volume, o.downsample);
+        SourceStream stream;
+        stream.downsample = o.downsample;
+        if (o.slabBytes > 0) stream.slabBytes = o.slabBytes;
+        if (o.downsample != ingest::BlockSize{1, 1, 1})
             provenance["downsample"] = {o.downsample[0], o.downsample[1], o.downsample[2]};
+        // The missing slices are known once every slice was read, before the row is written.
+        const store::SourceRecord s =
+            storeSource(atlas, o.name, o.modality, *reader, g, provenance, stream,
+                        exec.progress(), [&](nlohmann::json& p) {
+                            if (vhRaw) p["missingSlices"] = vhRaw->missingSlices();
+                        });
+        if (vhRaw) {
+            const auto missing = vhRaw->missingSlices();
+            if (!missing.empty()) {
+                std::string list;
+                for (int64_t z : missing) list += (list.empty() ? "" : ", ") + std::to_string(z);
+                log::warning(std::to_string(missing.size()) +
+                             " all-zero (missing) slice(s) kept as zeros at z = " + list);
+            }
         }
-        const store::SourceRecord s = storeSource(atlas, o.name, o.modality, volume, provenance);
         if (!o.spacing && !fileGeometry)
             log::warning("no spacing given for a slice stack; assumed 1,1,1 mm");
         return s;

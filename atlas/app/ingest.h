@@ -1,8 +1,11 @@
 // Ingesting a source (`ingest`, the demo): a slice stack (a directory, a glob, files; PNG/TIFF/
 // JPEG in natural order), a volume file (NRRD, MetaImage, NIfTI-1) or Visible Human .raw slices
 // is read, optionally given its spacing and origin and down-sampled by block averaging, and stored
-// as a new source. The name is checked first, and everything is read and checked before the
-// atlas is touched, so a failed ingest leaves the atlas as it was.
+// as a new source. It streams: slabs of slices are read, down-sampled and appended to the blob
+// in turn, so memory stays at about two slabs however large the source (the full-resolution
+// Visible Human's 39 GB included; compressed volume files are the exception: they are decoded
+// whole). The name and every header are checked first; the blob is adopted and the row written
+// only when every slice was read, so a failed ingest leaves the atlas as it was.
 #pragma once
 
 #include <optional>
@@ -25,6 +28,7 @@ struct IngestRequest {
     std::optional<glm::dvec3> origin;
     ingest::BlockSize downsample{1, 1, 1};
     int64_t rawWidth = 2048, rawHeight = 1216;  ///< Visible Human .raw slices
+    size_t slabBytes = 0;  ///< input bytes read at a time; 0: SourceStream's default
 };
 
 /// Stores the source; its record (with provenance). ConflictError (field "name") when the name

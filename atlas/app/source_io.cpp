@@ -1,18 +1,22 @@
 #include "atlas/app/source_io.h"
 
+#include <algorithm>
 #include <filesystem>
 
 #include "atlas/core/error.h"
 #include "atlas/core/hash.h"
 #include "ingest/nrrd.h"
+#include "ingest/raw_nrrd_writer.h"
 
 namespace cryoatlas::app {
 
 store::SourceRecord storeSource(store::Atlas& atlas, const std::string& name,
-                                const std::string& modality, AnyVolume& volume,
-                                const nlohmann::json& provenance) {
+                                const std::string& modality, ingest::SlabReader& reader,
+                                const Geometry& geometry, const nlohmann::json& provenance,
+                                const SourceStream& stream, Progress& progress,
+                                const std::function<void(nlohmann::json&)>& completeProvenance) {
     if (name.empty()) throw UsageError("a source name must not be empty", "name");
-    const VoxelType type = voxelTypeOf(volume);
+    const VoxelType type = reader.type();
     if (modality == "rgb" && type != VoxelType::Rgb8)
         throw UsageError("modality rgb needs colour (RGB) slices, but the input is " +
                              std::string(voxelTypeName(type)) + "; use modality ct or mri",
@@ -23,28 +27,53 @@ store::SourceRecord storeSource(store::Atlas& atlas, const std::string& name,
                          "modality");
     if (modality != "rgb" && modality != "ct" && modality != "mri")
         throw UsageError("modality '" + modality + "' is unknown (valid: rgb, ct, mri)", "modality");
-    geometryOf(volume).validate("source '" + name + "'");
+    geometry.validate("source '" + name + "'");
+
+    const Dims in = reader.dims();
+    const ingest::BlockSize& block = stream.downsample;
+    const bool down = block != ingest::BlockSize{1, 1, 1};
+    const ingest::DownsampledGrid grid =
+        down ? ingest::downsampledGrid(in, geometry, block) : ingest::DownsampledGrid{in, geometry};
+    // Input slices per slab: whole blocks along z, as many as fit the budget (at least one).
+    const size_t sliceBytes = size_t(in[0] * in[1]) * voxelBytes(type);
+    const int64_t blocksPerSlab =
+        std::max<int64_t>(1, int64_t(stream.slabBytes / std::max<size_t>(1, sliceBytes)) / block[2]);
+    const int64_t slabSlices = std::min(blocksPerSlab, grid.dims[2]) * block[2];
+    const int64_t usedSlices = grid.dims[2] * block[2];  // incomplete blocks at the end are dropped
 
     store::SourceRecord record;
     record.name = name;
     record.modality = modality;
     record.voxelType = type;
-    record.dims = dimsOf(volume);
-    record.geometry = geometryOf(volume);
-    record.contentHash = hashVolume(volume);
+    record.dims = grid.dims;
+    record.geometry = grid.geometry;
     record.provenance = provenance;
-    return atlas.addSource(record, [&](const std::filesystem::path& tmp) {
-        // The blob carries voxels only; swap the geometry out while writing.
-        Geometry saved = geometryOf(volume);
-        geometryOf(volume) = Geometry{};
-        try {
-            ingest::writeNrrd(volume, tmp, ingest::NrrdEncoding::Raw);
-        } catch (...) {
-            geometryOf(volume) = saved;
-            throw;
+    return atlas.addSource(record, [&](const std::filesystem::path& tmp,
+                                       store::SourceRecord& r) {
+        // The blob carries voxels only: no geometry.
+        ingest::RawNrrdWriter out(tmp, type, grid.dims);
+        AnyVolume slab = makeVolume(type, {in[0], in[1], slabSlices});
+        progress.begin("storing source " + name, usedSlices, "slices");
+        for (int64_t z = 0; z < usedSlices; z += slabSlices) {
+            const int64_t n = std::min(slabSlices, usedSlices - z);
+            if (n != dimsOf(slab)[2]) slab = makeVolume(type, {in[0], in[1], n});
+            reader.read(z, slab, progress, true);
+            progress.checkCancelled();
+            out.append(down ? ingest::downsample(slab, block) : slab);
         }
-        geometryOf(volume) = saved;
+        progress.end();
+        const auto hashes = out.finish();
+        r.contentHash = hashes.content;
+        if (completeProvenance) completeProvenance(r.provenance);
+        return hashes.file;
     });
+}
+
+store::SourceRecord storeSource(store::Atlas& atlas, const std::string& name,
+                                const std::string& modality, const AnyVolume& volume,
+                                const nlohmann::json& provenance) {
+    const auto reader = ingest::memoryReader(volume);
+    return storeSource(atlas, name, modality, *reader, geometryOf(volume), provenance);
 }
 
 void requireCatalogShape(const store::SourceRecord& source, VoxelType type, const Dims& dims) {

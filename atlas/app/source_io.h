@@ -1,22 +1,44 @@
-// Moving source volumes between memory and the atlas: a source's voxels are stored as a raw NRRD
+// Moving source volumes into and out of the atlas: a source's voxels are stored as a raw NRRD
 // blob without geometry (so the same voxels at another spacing share one blob); the geometry and
-// registration live in the catalog row. Used by ingest, slice, recipes and the demo; the
-// renderer and the slice views map blobs instead (source_views.h).
+// registration live in the catalog row. Sources go in slab by slab from a reader (files larger
+// than memory stream through; a volume in memory takes the same route), optionally down-sampled
+// on the way, with the blob and content hashes computed as the bytes pass. Used by ingest,
+// slice, recipes and the demo; the renderer and the slice views map blobs instead
+// (source_views.h).
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "atlas/core/volume.h"
+#include "ingest/downsample.h"
+#include "ingest/slab_reader.h"
 #include "store/atlas.h"
 
 namespace cryoatlas::app {
 
-/// Checks the modality against the voxel type (rgb needs colour, ct and mri need scalars), then
-/// stores the volume as a new source. Throws UsageError/InputError/ConflictError.
+/// How a source streams into the atlas.
+struct SourceStream {
+    ingest::BlockSize downsample{1, 1, 1};  ///< block averaging on the way in
+    size_t slabBytes = size_t(64) << 20;    ///< input bytes read at a time (at least one block)
+};
+
+/// Checks the modality against the voxel type (rgb needs colour, ct and mri need scalars) and
+/// the geometry (the input's, with any overrides), then stores what `reader` yields as a new
+/// source, slab by slab: memory is about one input slab and one output slab, whatever the size
+/// of the source. Advances `progress` per input slice. `completeProvenance`, when given, adds to
+/// the provenance what is known only once every slice was read. When anything fails the atlas
+/// is as it was. Throws UsageError/InputError/ConflictError/CancelledError.
+store::SourceRecord storeSource(
+    store::Atlas& atlas, const std::string& name, const std::string& modality,
+    ingest::SlabReader& reader, const Geometry& geometry, const nlohmann::json& provenance,
+    const SourceStream& stream = {}, Progress& progress = Progress::none(),
+    const std::function<void(nlohmann::json&)>& completeProvenance = {});
+/// The same for a volume in memory, with its own geometry.
 store::SourceRecord storeSource(store::Atlas& atlas, const std::string& name,
-                                const std::string& modality, AnyVolume& volume,
+                                const std::string& modality, const AnyVolume& volume,
                                 const nlohmann::json& provenance);
 
 /// VerificationError unless a source's blob holds the voxel type and dims its catalog row says.

@@ -29,7 +29,10 @@ SourceRecord record(const std::string& name) {
 }
 
 auto writer(const std::string& bytes) {
-    return [bytes](const fs::path& p) { test::writeFile(p, bytes); };
+    return [bytes](const fs::path& p, SourceRecord&) {
+        test::writeFile(p, bytes);
+        return std::string();
+    };
 }
 
 size_t countBlobs(const fs::path& atlas) {
@@ -85,7 +88,10 @@ TEST(Atlas, DuplicateNameIsAConflictAndChangesNothing) {
     atlas.addSource(record("ct"), writer("first"));
     const size_t events = atlas.events().size();
     bool wrote = false;
-    EXPECT_THROW(atlas.addSource(record("ct"), [&](const fs::path&) { wrote = true; }),
+    EXPECT_THROW(atlas.addSource(record("ct"), [&](const fs::path&, SourceRecord&) {
+                     wrote = true;
+                     return std::string();
+                 }),
                  ConflictError);
     EXPECT_FALSE(wrote);  // the name is checked before any bytes are written
     EXPECT_EQ(atlas.events().size(), events);
@@ -97,7 +103,7 @@ TEST(Atlas, FailingBlobWriterLeavesNoTraceAndNoRow) {
     Atlas atlas = Atlas::create(dir / "a");
     const size_t events = atlas.events().size();
     EXPECT_THROW(atlas.addSource(record("ct"),
-                                 [](const fs::path& p) {
+                                 [](const fs::path& p, SourceRecord&) -> std::string {
                                      test::writeFile(p, "half");
                                      throw InputError("reader failed half way");
                                  }),

@@ -38,7 +38,10 @@ struct Fixture {
         r.geometry.origin = {-10, 0, 100};
         r.contentHash = sha256Hex("rgb voxels");
         r.provenance = {{"kind", "test"}};
-        atlas.addSource(r, [](const fs::path& p) { test::writeFile(p, "rgb voxels"); });
+        atlas.addSource(r, [](const fs::path& p, SourceRecord&) {
+            test::writeFile(p, "rgb voxels");
+            return std::string();
+        });
     }
     fs::path path() const { return dir / "a"; }
 };
