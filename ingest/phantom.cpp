@@ -190,19 +190,22 @@ std::vector<LabelLook> labelLooks(const std::vector<PhantomObject>& objects) {
     return looks;
 }
 
-// The rasteriser. For every voxel of the grid it calls either
+// The rasteriser. For every voxel of slices [zBegin, zEnd) of the grid it calls either
 //   sink.pure(x, y, z, index, label)                       (the whole voxel is one label), or
 //   sink.mixed(x, y, z, index, centreLabel, counts, n)     (counts[label] of n sub-points).
 // Blocks of kBlock^3 voxels first keep only the objects whose surface may cross them (and the
 // topmost object that contains them entirely), then single voxels do the same with the
 // remaining ones; only voxels that a surface may cross are supersampled. The ball tests are
-// conservative, so the result equals evaluating labelAt at every sub-point.
+// conservative, so the result equals evaluating labelAt at every sub-point, and so does not
+// depend on where the blocks fall: a slab of slices gives what the whole grid gives there (index
+// is always the voxel's index in the whole grid, which keys its noise).
 template <typename Sink>
-void rasterise(const std::vector<PhantomObject>& objects, const GridMap& grid, int ss, Sink& sink,
-               Progress& progress, const std::string& stage, bool threaded) {
+void rasterise(const std::vector<PhantomObject>& objects, const GridMap& grid, int64_t zBegin,
+               int64_t zEnd, int ss, Sink& sink, Progress& progress, const std::string& stage,
+               bool threaded) {
     const int64_t nbx = (grid.dims[0] + kBlock - 1) / kBlock;
     const int64_t nby = (grid.dims[1] + kBlock - 1) / kBlock;
-    const int64_t nbz = (grid.dims[2] + kBlock - 1) / kBlock;
+    const int64_t nbz = (zEnd - zBegin + kBlock - 1) / kBlock;
     const int64_t blocks = nbx * nby * nbz;
     const int nObjects = int(objects.size());
     const double voxelRadius = 0.5 * glm::length(grid.scale);
@@ -221,10 +224,10 @@ void rasterise(const std::vector<PhantomObject>& objects, const GridMap& grid, i
             std::vector<uint8_t> subLabels(static_cast<size_t>(nSub));
             for (int64_t b = b0; b < b1; ++b) {
                 const int64_t bx = b % nbx, by = (b / nbx) % nby, bz = b / (nbx * nby);
-                const int64_t x0 = bx * kBlock, y0 = by * kBlock, z0 = bz * kBlock;
+                const int64_t x0 = bx * kBlock, y0 = by * kBlock, z0 = zBegin + bz * kBlock;
                 const int64_t x1 = std::min(x0 + kBlock, grid.dims[0]);
                 const int64_t y1 = std::min(y0 + kBlock, grid.dims[1]);
-                const int64_t z1 = std::min(z0 + kBlock, grid.dims[2]);
+                const int64_t z1 = std::min(z0 + kBlock, zEnd);
                 const glm::dvec3 lo = grid.at(x0 - 0.5, y0 - 0.5, z0 - 0.5);
                 const glm::dvec3 hi = grid.at(x1 - 0.5, y1 - 0.5, z1 - 0.5);
                 const glm::dvec3 bc = 0.5 * (lo + hi);
@@ -312,8 +315,9 @@ struct ColourSink {
     const std::vector<double>& gains;  // per slice
     uint64_t key;
     double sensor;
-    Rgb8* rgb;
-    uint8_t* labels;
+    Rgb8* rgb;        // voxels from index `first` on
+    uint8_t* labels;  // the same
+    int64_t first = 0;
     const NormalTable& normals = NormalTable::get();
 
     void noise(int64_t index, glm::dvec3& t, glm::dvec3& n) const {
@@ -324,14 +328,14 @@ struct ColourSink {
     }
     void store(int64_t z, int64_t index, const glm::dvec3& colour, const glm::dvec3& n) const {
         const glm::dvec3 v = colour * gains[size_t(z)] + sensor * n;
-        rgb[index] = Rgb8{toByte(v.x), toByte(v.y), toByte(v.z)};
+        rgb[index - first] = Rgb8{toByte(v.x), toByte(v.y), toByte(v.z)};
     }
     void pure(int64_t, int64_t, int64_t z, int64_t index, int label) const {
         glm::dvec3 t, n;
         noise(index, t, n);
         const LabelLook& look = looks[size_t(label)];
         store(z, index, affineColour(look.mean, look.chol, t), n);
-        labels[index] = uint8_t(label);
+        labels[index - first] = uint8_t(label);
     }
     void mixed(int64_t, int64_t, int64_t z, int64_t index, int centre, const uint16_t* counts,
                int n) const {
@@ -342,7 +346,7 @@ struct ColourSink {
             if (counts[l])
                 colour += (double(counts[l]) / n) * affineColour(looks[l].mean, looks[l].chol, t);
         store(z, index, colour, e);
-        labels[index] = uint8_t(centre);
+        labels[index - first] = uint8_t(centre);
     }
 };
 
@@ -388,8 +392,8 @@ std::vector<Slab> makeSlabs(uint64_t seed, int64_t slices) {
 
 void validate(const PhantomOptions& o) {
     for (int a = 0; a < 3; ++a)
-        if (o.size[a] < 4 || o.size[a] > 2048)
-            throw UsageError("phantom size must be 4..2048 voxels on every axis, got " +
+        if (o.size[a] < 4 || o.size[a] > 8192)
+            throw UsageError("phantom size must be 4..8192 voxels on every axis, got " +
                              formatDims(o.size));
     if (o.supersample < 1 || o.supersample > 8)
         throw UsageError("phantom supersample must be an integer in 1..8, got " +
@@ -525,17 +529,71 @@ nlohmann::json landmarksToJson(const LandmarkSet& set) {
     return {{"units", set.units == LandmarkUnits::Voxel ? "voxel" : "mm"}, {"pairs", pairs}};
 }
 
-Phantom makePhantom(const PhantomOptions& options, Progress& progress, bool threaded) {
-    validate(options);
-    const std::vector<PhantomObject> objects = phantomObjects(options.seed);
-    const std::vector<LabelLook> looks = labelLooks(objects);
-
-    // RGB grid: voxel centres span the field of view, centred on the world origin.
-    Geometry rgbGeom;
-    for (int a = 0; a < 3; ++a) {
-        rgbGeom.spacing[a] = kFovMm[a] / double(options.size[a]);
-        rgbGeom.origin[a] = -0.5 * kFovMm[a] + 0.5 * rgbGeom.spacing[a];
+// The colour volume's generator: what makePhantom paints into rgb and labels, for any range of
+// slices (PhantomColourReader paints slab after slab with it).
+struct PhantomColourModel {
+    explicit PhantomColourModel(const PhantomOptions& o) : options(o) {
+        validate(o);
+        objects = phantomObjects(o.seed);
+        looks = labelLooks(objects);
+        // RGB grid: voxel centres span the field of view, centred on the world origin.
+        for (int a = 0; a < 3; ++a) {
+            geometry.spacing[a] = kFovMm[a] / double(o.size[a]);
+            geometry.origin[a] = -0.5 * kFovMm[a] + 0.5 * geometry.spacing[a];
+        }
+        gains.assign(size_t(o.size[2]), 1.0);
+        if (o.slabArtefacts) {
+            slabs = makeSlabs(o.seed, o.size[2]);
+            for (const Slab& s : slabs)
+                for (int64_t z = s.z0; z < s.z1; ++z) gains[size_t(z)] = s.gain;
+        }
     }
+    // Slices [z0, z1) into rgb and labels (each holding those slices only).
+    void paint(int64_t z0, int64_t z1, Rgb8* rgb, uint8_t* labels, Progress& progress,
+               bool threaded) const {
+        const GridMap map{options.size, geometry.spacing, geometry.origin};
+        ColourSink sink{looks, gains, streamKey(options.seed, kStreamColour), options.sensorNoise,
+                        rgb,   labels, z0 * options.size[0] * options.size[1]};
+        rasterise(objects, map, z0, z1, options.supersample, sink, progress, "phantom colour",
+                  threaded);
+    }
+
+    PhantomOptions options;
+    std::vector<PhantomObject> objects;
+    std::vector<LabelLook> looks;
+    Geometry geometry;
+    std::vector<Slab> slabs;
+    std::vector<double> gains;  // per slice
+};
+
+PhantomColourReader::PhantomColourReader(const PhantomOptions& options, LabelSink labels)
+    : mModel(std::make_unique<PhantomColourModel>(options)), mLabels(std::move(labels)) {}
+
+PhantomColourReader::~PhantomColourReader() = default;
+
+const Dims& PhantomColourReader::dims() const { return mModel->options.size; }
+
+Geometry PhantomColourReader::geometry() const { return mModel->geometry; }
+
+void PhantomColourReader::read(int64_t z0, AnyVolume& slab, Progress& progress, bool threaded) {
+    auto* rgb = std::get_if<Volume<Rgb8>>(&slab);
+    const Dims& d = dims();
+    if (!rgb || rgb->dim(0) != d[0] || rgb->dim(1) != d[1] || z0 < 0 || z0 + rgb->dim(2) > d[2])
+        throw UsageError("a slab of " + formatDims(dimsOf(slab)) + " at z = " +
+                         std::to_string(z0) + " does not fit the phantom of " + formatDims(d));
+    Volume<uint8_t> labels = Volume<uint8_t>::uninitialised(rgb->dims());
+    mModel->paint(z0, z0 + rgb->dim(2), rgb->data(), labels.data(), Progress::none(), threaded);
+    if (mLabels) mLabels(z0, labels);
+    progress.advance(rgb->dim(2));
+}
+
+Phantom makePhantom(const PhantomOptions& options, Progress& progress, bool threaded) {
+    const PhantomColourModel model(options);
+    const std::vector<PhantomObject>& objects = model.objects;
+    const std::vector<LabelLook>& looks = model.looks;
+    const std::vector<Slab>& slabs = model.slabs;
+    const Geometry& rgbGeom = model.geometry;
+
     // CT grid, in its scanner frame, centred on the scanner origin.
     Geometry ctGeom;
     Dims ctDims{};
@@ -547,29 +605,17 @@ Phantom makePhantom(const PhantomOptions& options, Progress& progress, bool thre
     const glm::dvec3 ctScale(kCtScale, kCtScale, 1.0);
 
     Phantom ph;
-    ph.rgb = Volume<Rgb8>(options.size, Rgb8{}, rgbGeom);
-    ph.labels = Volume<uint8_t>(options.size, 0, rgbGeom);
-    ph.ct = Volume<uint16_t>(ctDims, 0, ctGeom);
-
-    std::vector<Slab> slabs;
-    std::vector<double> gains(size_t(options.size[2]), 1.0);
-    if (options.slabArtefacts) {
-        slabs = makeSlabs(options.seed, options.size[2]);
-        for (const Slab& s : slabs)
-            for (int64_t z = s.z0; z < s.z1; ++z) gains[size_t(z)] = s.gain;
-    }
-
-    const GridMap rgbMap{options.size, rgbGeom.spacing, rgbGeom.origin};
-    ColourSink colour{
-        looks,         gains,           streamKey(options.seed, kStreamColour), options.sensorNoise,
-        ph.rgb.data(), ph.labels.data()};
-    rasterise(objects, rgbMap, options.supersample, colour, progress, "phantom colour", threaded);
+    ph.rgb = Volume<Rgb8>::uninitialised(options.size, rgbGeom);
+    ph.labels = Volume<uint8_t>::uninitialised(options.size, rgbGeom);
+    ph.ct = Volume<uint16_t>::uninitialised(ctDims, ctGeom);
+    model.paint(0, options.size[2], ph.rgb.data(), ph.labels.data(), progress, threaded);
 
     // CT voxels in RGB world: S (origin + spacing i) + t, an axis-aligned map again.
     const GridMap ctMap{ctDims, ctScale * ctGeom.spacing,
                         ctScale * ctGeom.origin + kCtTranslationMm};
     CtSink ctSink{looks, streamKey(options.seed, kStreamCt), ph.ct.data()};
-    rasterise(objects, ctMap, options.supersample, ctSink, progress, "phantom ct", threaded);
+    rasterise(objects, ctMap, 0, ctDims[2], options.supersample, ctSink, progress, "phantom ct",
+              threaded);
 
     // Landmarks at well-defined points, exact in both voxel frames.
     const auto rgbIndex = [&](const glm::dvec3& p) {

@@ -14,6 +14,8 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <memory>
 
 #include <nlohmann/json.hpp>
 
@@ -21,6 +23,7 @@
 #include "atlas/core/volume.h"
 #include "ingest/phantom_shapes.h"
 #include "ingest/registration.h"
+#include "ingest/slab_reader.h"
 
 namespace cryoatlas::ingest {
 
@@ -51,6 +54,28 @@ std::vector<PhantomObject> phantomObjects(uint64_t seed);
 /// bit for bit. Throws UsageError naming the option when an option is out of range.
 Phantom makePhantom(const PhantomOptions& options, Progress& progress = Progress::none(),
                     bool threaded = true);
+
+struct PhantomColourModel;
+
+/// The phantom's colour volume generated slab by slab, equal bit for bit to makePhantom's rgb
+/// (and its labels to makePhantom's labels), so that a phantom of any size, the full-resolution
+/// Visible Human's 2048 x 1216 x 5189 included, goes straight into an atlas with bounded
+/// memory. `labels`, when given, receives each slab's labels (z0, then the slab) as it is made.
+/// Throws UsageError naming the option when an option is out of range.
+class PhantomColourReader final : public SlabReader {
+public:
+    using LabelSink = std::function<void(int64_t z0, const Volume<uint8_t>& labels)>;
+    explicit PhantomColourReader(const PhantomOptions& options, LabelSink labels = {});
+    ~PhantomColourReader() override;
+    VoxelType type() const override { return VoxelType::Rgb8; }
+    const Dims& dims() const override;
+    Geometry geometry() const override;
+    void read(int64_t z0, AnyVolume& slab, Progress& progress, bool threaded) override;
+
+private:
+    std::unique_ptr<PhantomColourModel> mModel;
+    LabelSink mLabels;
+};
 
 /// Writes dir/rgb/NNNN.png, dir/ct/NNNN.png (16-bit grey), dir/labels.nrrd, dir/phantom.json and
 /// dir/ct_landmarks.json, creating dir. Throws IoError when something cannot be written.

@@ -27,10 +27,10 @@ ingest::PhantomOptions phantomOptions(const PhantomFlags& o) {
     try {
         const auto v = text::split(o.size, ",x");
         if (v.size() != 3) throw InputError("--size needs X,Y,Z");
-        for (int a = 0; a < 3; ++a) p.size[a] = text::parseInt(v[size_t(a)], "--size", 8, 2048);
+        for (int a = 0; a < 3; ++a) p.size[a] = text::parseInt(v[size_t(a)], "--size", 8, 8192);
     } catch (const InputError& e) {
         throw UsageError(std::string(e.what()) +
-                         " (valid: three integers in [8, 2048], e.g. 192,192,128)");
+                         " (valid: three integers in [8, 8192], e.g. 192,192,128)");
     }
     return p;
 }

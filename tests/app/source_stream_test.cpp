@@ -8,10 +8,12 @@
 #include <filesystem>
 
 #include "atlas/app/ingest.h"
+#include "atlas/app/phantom.h"
 #include "atlas/app/source_io.h"
 #include "atlas/core/error.h"
 #include "atlas/core/hash.h"
 #include "ingest/nrrd.h"
+#include "ingest/phantom.h"
 #include "ingest/slice_stack.h"
 #include "support/test_support.h"
 
@@ -138,6 +140,35 @@ TEST_F(SourceStream, VisibleHumanSlicesRecordTheirMissingSlices) {
     EXPECT_EQ(s.provenance.at("kind"), "vh-raw");
     EXPECT_EQ(s.provenance.at("missingSlices"), nlohmann::json::array({3}));
     EXPECT_EQ(s.dims, d);
+}
+
+TEST_F(SourceStream, APhantomGoesStraightIntoTheAtlasWithItsGroundTruth) {
+    app::PhantomIntoRequest r;
+    r.atlas = (dir / "atlas").string();
+    r.name = "phantom";
+    r.truth = (dir / "truth.vdb").string();
+    r.phantom.size = {32, 28, 21};
+    r.slabBytes = 3 * 32 * 28 * 3;  // three slices at a time
+    app::Execution exec;
+    const app::PhantomIntoResult got = app::makePhantomInto(r, exec);
+    const ingest::Phantom whole = ingest::makePhantom(r.phantom);
+    EXPECT_EQ(got.source.contentHash, hashVolume(AnyVolume(whole.rgb)));
+    EXPECT_TRUE(got.source.geometry == whole.rgb.geometry());
+    EXPECT_EQ(got.labelHash, hashVolume(AnyVolume(whole.labels)));
+    EXPECT_EQ(got.source.provenance.at("labelHash"), got.labelHash);
+    EXPECT_EQ(got.objects, whole.description.at("objects").size());
+    ASSERT_TRUE(fs::exists(dir / "truth.vdb"));
+    const AnyVolume stored = app::loadSource(*atlas, atlas->source("phantom"));
+    EXPECT_EQ(hashVolume(stored), got.source.contentHash);
+
+    // The truth file is refused when it exists, the name when it is taken; neither changes
+    // anything.
+    const int64_t events = atlas->lastEventId();
+    EXPECT_THROW(app::makePhantomInto(r, exec), UsageError);
+    r.truth = (dir / "truth2.vdb").string();
+    EXPECT_THROW(app::makePhantomInto(r, exec), ConflictError);
+    EXPECT_FALSE(fs::exists(dir / "truth2.vdb"));
+    EXPECT_EQ(atlas->lastEventId(), events);
 }
 
 }  // namespace

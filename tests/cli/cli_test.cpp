@@ -290,6 +290,41 @@ TEST_F(CliTest, PhantomIsDeterministicAndRefusesToOverwrite) {
     EXPECT_FALSE(fs::exists(dir / "p4"));
 }
 
+TEST_F(CliTest, PhantomIntoAnAtlasIsTheSlicesPhantomAsASource) {
+    auto slices = runCli("phantom '" + (dir / "p").string() + "' --seed 3 --size 48,40,32 --json",
+                         dir.path());
+    ASSERT_EQ(slices.status, 0) << slices.err;
+    const auto truth = dir / "truth.vdb";
+    auto into = runCli("phantom --into " + a() + "--name body --seed 3 --size 48,40,32 --truth '" +
+                           truth.string() + "' --threads 1 --json",
+                       dir.path());
+    ASSERT_EQ(into.status, 0) << into.err;
+    const auto s = nlohmann::json::parse(slices.out), i = nlohmann::json::parse(into.out);
+    EXPECT_EQ(i["source"]["contentHash"], s["rgb"]["hash"]);
+    EXPECT_EQ(i["labelHash"], s["labels"]["hash"]);
+    EXPECT_TRUE(fs::exists(truth));
+    // The same voxels as ingesting the phantom's slices.
+    auto ingest = runCli("ingest " + a() + "'" + (dir / "p" / "rgb").string() +
+                             "' --name fromslices --modality rgb --json",
+                         dir.path());
+    ASSERT_EQ(ingest.status, 0) << ingest.err;
+    EXPECT_EQ(nlohmann::json::parse(ingest.out)["contentHash"], s["rgb"]["hash"]);
+
+    const auto before = snapshot(atlas);
+    for (const std::string& bad : std::vector<std::string>{
+             "phantom --into " + a() + "--name body --size 48,40,32",           // the name is taken
+          "phantom --into " + a() + "--name b2 --size 48,40,32 --truth '" +  // the truth exists
+              truth.string() + "'",
+          "phantom --name b3 --size 48,40,32",                               // --name needs --into
+          "phantom --size 48,40,32"}) {                                      // OUT or --into
+        SCOPED_TRACE(bad);
+        auto r = runCli(bad, dir.path());
+        EXPECT_NE(r.status, 0);
+        expectOneErrorLine(r);
+    }
+    EXPECT_EQ(snapshot(atlas), before);
+}
+
 TEST_F(CliTest, DemoBuildsTheAtlasAndImages) {
     const fs::path out = dir / "demo";
     auto r = runCli("demo '" + out.string() + "' --size 64,64,48 --json", dir.path());
