@@ -44,3 +44,8 @@ endif()
 cryoatlas_bench(server cryoatlas::app PkgConfig::HTTPLIB)
 target_compile_definitions(bench_server PRIVATE CRYOATLAS_BINARY="$<TARGET_FILE:cryoatlas>")
 add_dependencies(bench_server cryoatlas)
+# Out of core: the full-resolution Visible Human's grid as a phantom into an atlas, and .raw
+# slices of it ingested, each as a whole process, against the disk's direct read bandwidth.
+cryoatlas_bench(scale)
+target_compile_definitions(bench_scale PRIVATE CRYOATLAS_BINARY="$<TARGET_FILE:cryoatlas>")
+add_dependencies(bench_scale cryoatlas)

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "atlas/core/error.h"
+#include "atlas/core/parallel.h"
 #include "ingest/nrrd.h"
 #include "ingest/raw_decode.h"
 
@@ -70,10 +71,15 @@ void RawNrrdWriter::append(const AnyVolume& slab) {
     std::vector<uint8_t> copy;
     const uint8_t* bytes = littleEndian(slab, copy);
     const size_t count = byteCount(slab);
-    if (std::fwrite(bytes, 1, count, mFile) != count)
-        throw IoError(mPath.string() + ": writing voxels failed: " + std::strerror(errno));
-    mFileHash.update(bytes, count);
-    mContentHash.update(bytesOf(slab), count);
+    // The file's bytes and the content hash are two passes over the same voxels: side by side.
+    bool written = true;
+    parallelInvoke(
+        [&] {
+            written = std::fwrite(bytes, 1, count, mFile) == count;
+            mFileHash.update(bytes, count);
+        },
+        [&] { mContentHash.update(bytesOf(slab), count); });
+    if (!written) throw IoError(mPath.string() + ": writing voxels failed: " + std::strerror(errno));
     mWritten += s[2];
 }
 

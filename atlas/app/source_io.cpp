@@ -5,6 +5,7 @@
 
 #include "atlas/core/error.h"
 #include "atlas/core/hash.h"
+#include "atlas/core/parallel.h"
 #include "ingest/nrrd.h"
 #include "ingest/raw_nrrd_writer.h"
 
@@ -52,15 +53,19 @@ store::SourceRecord storeSource(store::Atlas& atlas, const std::string& name,
                                        store::SourceRecord& r) {
         // The blob carries voxels only: no geometry.
         ingest::RawNrrdWriter out(tmp, type, grid.dims);
-        AnyVolume slab = makeVolume(type, {in[0], in[1], slabSlices});
         progress.begin("storing source " + name, usedSlices, "slices");
-        for (int64_t z = 0; z < usedSlices; z += slabSlices) {
-            const int64_t n = std::min(slabSlices, usedSlices - z);
-            if (n != dimsOf(slab)[2]) slab = makeVolume(type, {in[0], in[1], n});
-            reader.read(z, slab, progress, true);
-            progress.checkCancelled();
-            out.append(down ? ingest::downsample(slab, block) : slab);
-        }
+        // Reading (and down-sampling) slab i + 1 overlaps hashing and writing slab i.
+        const int64_t slabs = (usedSlices + slabSlices - 1) / slabSlices;
+        orderedStream<AnyVolume>(
+            slabs, 2,
+            [&](int64_t i) {
+                const int64_t z = i * slabSlices, n = std::min(slabSlices, usedSlices - z);
+                AnyVolume slab = makeVolume(type, {in[0], in[1], n});
+                reader.read(z, slab, progress, true);
+                progress.checkCancelled();
+                return down ? ingest::downsample(slab, block) : slab;
+            },
+            [&](int64_t, AnyVolume& slab) { out.append(slab); });
         progress.end();
         const auto hashes = out.finish();
         r.contentHash = hashes.content;

@@ -11,6 +11,8 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
+#include <tbb/parallel_pipeline.h>
 
 namespace cryoatlas {
 
@@ -60,6 +62,52 @@ T parallelReduce(int64_t begin, int64_t end, int64_t grain, T init, ChunkFn&& ch
     T acc = init;
     for (auto& p : parts) acc = combine(std::move(acc), std::move(p));
     return acc;
+}
+
+/// Runs a() and b(), concurrently when threaded (for two independent passes over the same data).
+template <typename A, typename B>
+void parallelInvoke(A&& a, B&& b, bool threaded = true) {
+    if (threaded) {
+        tbb::parallel_invoke(a, b);
+    } else {
+        a();
+        b();
+    }
+}
+
+/// Streams items 0 .. count - 1 through two stages, each run serially and in item order:
+/// produce(i) -> T, then consume(i, T&). Up to `inFlight` items are alive at a time, so that
+/// producing item i + 1 (reading a slab) overlaps consuming item i (writing it), and memory is
+/// bounded by inFlight items. An exception in either stage stops the stream and is rethrown.
+/// Inline (produce, consume, produce, ...) when not threaded; the results are the same.
+template <typename T, typename Produce, typename Consume>
+void orderedStream(int64_t count, size_t inFlight, Produce&& produce, Consume&& consume,
+                   bool threaded = true) {
+    if (!threaded || inFlight < 2) {
+        for (int64_t i = 0; i < count; ++i) {
+            T item = produce(i);
+            consume(i, item);
+        }
+        return;
+    }
+    struct Item {
+        int64_t index;
+        std::shared_ptr<T> value;
+    };
+    int64_t next = 0;
+    tbb::parallel_pipeline(
+        inFlight,
+        tbb::make_filter<void, Item>(tbb::filter_mode::serial_in_order,
+                                     [&](tbb::flow_control& fc) -> Item {
+                                         if (next >= count) {
+                                             fc.stop();
+                                             return {};
+                                         }
+                                         const int64_t i = next++;
+                                         return {i, std::make_shared<T>(produce(i))};
+                                     }) &
+            tbb::make_filter<Item, void>(tbb::filter_mode::serial_in_order,
+                                         [&](Item item) { consume(item.index, *item.value); }));
 }
 
 /// Limits TBB to `threads` worker threads for the lifetime of the object (0 = all cores).
