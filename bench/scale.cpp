@@ -5,7 +5,9 @@
 // The bound is the disk's sequential read bandwidth, measured in the same run with `dd
 // iflag=direct` (no page cache) on the source blob; the .raw slices are evicted from the page
 // cache (fsync + POSIX_FADV_DONTNEED) before they are ingested. Goals (issue 15): generation and
-// ingest at >= 50% of that bandwidth, anonymous memory <= 4 GiB.
+// ingest at >= 50% of that bandwidth, anonymous memory <= 4 GiB. Since ingest writes as many
+// bytes as it reads, it is also shown beside a durable plain copy of the same slices (cat into
+// one file, then sync): on disks that write slower than they read, that is its real bound.
 // It needs about 1.1 x the blob plus the .raw slices of disk under DIR; it says so and stops
 // cleanly when there is not enough.
 //   bench_scale [--size X,Y,Z] [--ingest-slices N] [--dir DIR] [--threads N] [--keep]
@@ -231,6 +233,20 @@ int main(int argc, char** argv) {
         return 1;
     }
 
+    // What ingest also has to do: write as many bytes as it reads. A plain copy of the same
+    // slices into one file, made durable (cat, then sync of that file), evicted again first.
+    for (const auto& e : fs::directory_iterator(raw)) {
+        const int fd = ::open(e.path().c_str(), O_RDONLY);
+        ::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
+        ::close(fd);
+    }
+    const fs::path copy = dir / "copy.bin";
+    const Run cat = runChild({"/bin/sh", "-c",
+                              "cat '" + raw.string() + "'/*.raw > '" + copy.string() +
+                                  "' && sync '" + copy.string() + "'"});
+    fs::remove(copy);
+    const double catMbps = double(rawBytes) / 1e6 / cat.seconds;
+
     const double genMbps = double(blobBytes) / 1e6 / gen.seconds;
     const double ingMbps = double(rawBytes) / 1e6 / ing.seconds;
     std::printf("\n| figure | ours | bound: dd iflag=direct of the blob | ratio | goal |\n"
@@ -242,6 +258,9 @@ int main(int argc, char** argv) {
     std::snprintf(what, sizeof what, "`ingest` of %lld VH .raw slices (%.1f GB read, %.1f s)",
                   static_cast<long long>(ingestSlices), double(rawBytes) / 1e9, ing.seconds);
     row(what, ingMbps, readMbps, ">= 50%");
+    std::printf("| the same slices copied into one file and synced (`cat`, `sync`) | %.0f MB/s | "
+                "| ingest / copy %.2f | |\n",
+                catMbps, ingMbps / catMbps);
     std::printf("\n| process | peak RssAnon | peak RSS (VmHWM) | goal RssAnon |\n|---|---|---|---|\n");
     std::printf("| `phantom --into` | %.0f MiB | %.0f MiB | <= 4096 MiB (%s) |\n",
                 double(gen.peakAnonKiB) / 1024, double(gen.peakRssKiB) / 1024,

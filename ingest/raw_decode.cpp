@@ -370,7 +370,7 @@ uint64_t fileSize(const fs::path& path) {
     return size;
 }
 
-std::vector<uint8_t> readFileBytes(const fs::path& path, uint64_t offset, uint64_t count) {
+void readFileInto(const fs::path& path, uint64_t offset, uint64_t count, std::vector<uint8_t>& out) {
     const uint64_t size = fileSize(path);
     if (offset > size || count > size - offset)
         throw InputError(path.string() + ": the file is truncated: " + std::to_string(size) +
@@ -378,8 +378,13 @@ std::vector<uint8_t> readFileBytes(const fs::path& path, uint64_t offset, uint64
                          std::to_string(offset));
     std::ifstream f = openFile(path);
     f.seekg(std::streamoff(offset));
-    std::vector<uint8_t> out(static_cast<size_t>(count));
+    out.resize(static_cast<size_t>(count));
     readExactly(f, out.data(), count, path);
+}
+
+std::vector<uint8_t> readFileBytes(const fs::path& path, uint64_t offset, uint64_t count) {
+    std::vector<uint8_t> out;
+    readFileInto(path, offset, count, out);
     return out;
 }
 

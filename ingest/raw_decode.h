@@ -134,6 +134,9 @@ uint64_t fileSize(const std::filesystem::path& path);
 /// shorter, IoError when reading fails.
 std::vector<uint8_t> readFileBytes(const std::filesystem::path& path, uint64_t offset,
                                    uint64_t count);
+/// The same into `out` (resized to count), so that a caller reading many files reuses one buffer.
+void readFileInto(const std::filesystem::path& path, uint64_t offset, uint64_t count,
+                  std::vector<uint8_t>& out);
 /// The bytes of a file from `offset` to its end (none when it is shorter).
 std::vector<uint8_t> readFileRest(const std::filesystem::path& path, uint64_t offset);
 /// At most the first `maxBytes` bytes of a file, as text (for parsing a header).

@@ -46,7 +46,10 @@ void VhRawReader::read(int64_t z0, AnyVolume& slab, Progress& progress, bool thr
     parallelFor(
         0, vol->dim(2), 1,
         [&](int64_t z) {
-            const auto planar = readFileBytes(mFiles[size_t(z0 + z)], 0, uint64_t(pixels) * 3);
+            // One planar buffer per thread, reused: a fresh 7.5 MB vector per slice was zeroed
+            // and faulted in every time.
+            thread_local std::vector<uint8_t> planar;
+            readFileInto(mFiles[size_t(z0 + z)], 0, uint64_t(pixels) * 3, planar);
             const uint8_t* r = planar.data();
             const uint8_t* g = r + pixels;
             const uint8_t* b = g + pixels;

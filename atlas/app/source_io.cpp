@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <mutex>
+#include <vector>
 
 #include "atlas/core/error.h"
 #include "atlas/core/hash.h"
@@ -54,18 +56,40 @@ store::SourceRecord storeSource(store::Atlas& atlas, const std::string& name,
         // The blob carries voxels only: no geometry.
         ingest::RawNrrdWriter out(tmp, type, grid.dims);
         progress.begin("storing source " + name, usedSlices, "slices");
-        // Reading (and down-sampling) slab i + 1 overlaps hashing and writing slab i.
+        // Reading (and down-sampling) slab i + 1 overlaps hashing and writing slab i. Slab
+        // buffers are reused: allocating one per slab cost a third of the time in page faults.
         const int64_t slabs = (usedSlices + slabSlices - 1) / slabSlices;
+        std::mutex spareMutex;
+        std::vector<AnyVolume> spare;
+        const auto buffer = [&](int64_t n) {
+            std::lock_guard<std::mutex> lock(spareMutex);
+            while (!spare.empty()) {
+                AnyVolume v = std::move(spare.back());
+                spare.pop_back();
+                if (dimsOf(v)[2] == n) return v;
+            }
+            return makeVolume(type, {in[0], in[1], n});
+        };
+        const auto recycle = [&](AnyVolume&& v) {
+            std::lock_guard<std::mutex> lock(spareMutex);
+            spare.push_back(std::move(v));
+        };
         orderedStream<AnyVolume>(
             slabs, 2,
             [&](int64_t i) {
                 const int64_t z = i * slabSlices, n = std::min(slabSlices, usedSlices - z);
-                AnyVolume slab = makeVolume(type, {in[0], in[1], n});
+                AnyVolume slab = buffer(n);
                 reader.read(z, slab, progress, true);
                 progress.checkCancelled();
-                return down ? ingest::downsample(slab, block) : slab;
+                if (!down) return slab;
+                AnyVolume small = ingest::downsample(slab, block);
+                recycle(std::move(slab));
+                return small;
             },
-            [&](int64_t, AnyVolume& slab) { out.append(slab); });
+            [&](int64_t, AnyVolume& slab) {
+                out.append(slab);
+                if (!down) recycle(std::move(slab));
+            });
         progress.end();
         const auto hashes = out.finish();
         r.contentHash = hashes.content;
