@@ -224,41 +224,55 @@ int main(int argc, char** argv) {
         ::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
         ::close(fd);
     }
-    const Run ing = runChild({bin, "ingest", atlas2.string(), (raw / "*.raw").string(), "--name",
-                              "vh", "--modality", "rgb", "--raw-size",
-                              std::to_string(size[0]) + "x" + std::to_string(size[1]),
-                              "--spacing", "0.33,0.33,0.33", "--threads", threads, "--quiet"});
-    if (ing.status != 0) {
-        std::fprintf(stderr, "bench_scale: ingest failed (%d)\n", ing.status);
-        return 1;
-    }
-
-    // What ingest also has to do: write as many bytes as it reads. A plain copy of the same
-    // slices into one file, made durable (cat, then sync of that file), evicted again first.
-    for (const auto& e : fs::directory_iterator(raw)) {
-        const int fd = ::open(e.path().c_str(), O_RDONLY);
-        ::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
-        ::close(fd);
-    }
+    // Ingest and, alternately, what ingest also has to do: write as many bytes as it reads. A
+    // plain copy of the same slices into one file, made durable (cat, then sync of that file).
+    // The slices are evicted from the page cache before each; medians of 3 runs each, since
+    // this disk's write speed varies from run to run.
+    const auto evict = [&] {
+        for (const auto& e : fs::directory_iterator(raw)) {
+            const int fd = ::open(e.path().c_str(), O_RDONLY);
+            ::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
+            ::close(fd);
+        }
+    };
     const fs::path copy = dir / "copy.bin";
-    const Run cat = runChild({"/bin/sh", "-c",
-                              "cat '" + raw.string() + "'/*.raw > '" + copy.string() +
-                                  "' && sync '" + copy.string() + "'"});
-    fs::remove(copy);
-    const double catMbps = double(rawBytes) / 1e6 / cat.seconds;
+    std::vector<double> ingestSeconds, copySeconds;
+    Run ing;
+    for (int run = 0; run < 3; ++run) {
+        fs::remove_all(atlas2);
+        runChild({bin, "init", atlas2.string(), "--quiet"});
+        evict();
+        ing = runChild({bin, "ingest", atlas2.string(), (raw / "*.raw").string(), "--name", "vh",
+                        "--modality", "rgb", "--raw-size",
+                        std::to_string(size[0]) + "x" + std::to_string(size[1]), "--spacing",
+                        "0.33,0.33,0.33", "--threads", threads, "--quiet"});
+        if (ing.status != 0) {
+            std::fprintf(stderr, "bench_scale: ingest failed (%d)\n", ing.status);
+            return 1;
+        }
+        ingestSeconds.push_back(ing.seconds);
+        evict();
+        const Run cat = runChild({"/bin/sh", "-c",
+                                  "cat '" + raw.string() + "'/*.raw > '" + copy.string() +
+                                      "' && sync '" + copy.string() + "'"});
+        copySeconds.push_back(cat.seconds);
+        fs::remove(copy);
+    }
+    const double ingestMedian = cryoatlas::bench::median(ingestSeconds);
+    const double ingMbps = double(rawBytes) / 1e6 / ingestMedian;
+    const double catMbps = double(rawBytes) / 1e6 / cryoatlas::bench::median(copySeconds);
 
     const double genMbps = double(blobBytes) / 1e6 / gen.seconds;
-    const double ingMbps = double(rawBytes) / 1e6 / ing.seconds;
     std::printf("\n| figure | ours | bound: dd iflag=direct of the blob | ratio | goal |\n"
                 "|---|---|---|---|---|\n");
     char what[160];
     std::snprintf(what, sizeof what, "`phantom --into` %s (%.1f GB written, %.1f s)",
                   sizeArg.c_str(), double(blobBytes) / 1e9, gen.seconds);
     row(what, genMbps, readMbps, ">= 50%");
-    std::snprintf(what, sizeof what, "`ingest` of %lld VH .raw slices (%.1f GB read, %.1f s)",
-                  static_cast<long long>(ingestSlices), double(rawBytes) / 1e9, ing.seconds);
+    std::snprintf(what, sizeof what, "`ingest` of %lld VH .raw slices (%.1f GB read, median %.1f s)",
+                  static_cast<long long>(ingestSlices), double(rawBytes) / 1e9, ingestMedian);
     row(what, ingMbps, readMbps, ">= 50%");
-    std::printf("| the same slices copied into one file and synced (`cat`, `sync`) | %.0f MB/s | "
+    std::printf("| the same slices copied into one file and synced (`cat`, `sync`; median) | %.0f MB/s | "
                 "| ingest / copy %.2f | |\n",
                 catMbps, ingMbps / catMbps);
     std::printf("\n| process | peak RssAnon | peak RSS (VmHWM) | goal RssAnon |\n|---|---|---|---|\n");
