@@ -371,23 +371,6 @@ const char* nrrdTypeName(VoxelType t) {
     return "uint8";
 }
 
-// The voxel bytes of a volume in little-endian order (needed on big-endian hosts only).
-std::vector<uint8_t> littleEndianBytes(const AnyVolume& volume) {
-    std::vector<uint8_t> out(byteCount(volume));
-    std::visit(
-        [&](const auto& vol) {
-            using T = typename std::decay_t<decltype(vol)>::value_type;
-            if constexpr (std::is_same_v<T, Rgb8>) {
-                std::memcpy(out.data(), vol.data(), out.size());
-            } else {
-                for (int64_t i = 0; i < vol.size(); ++i)
-                    storeValue(out.data() + size_t(i) * sizeof(T), vol.data()[i], false);
-            }
-        },
-        volume);
-    return out;
-}
-
 }  // namespace
 
 namespace {

@@ -382,6 +382,22 @@ void readFileInto(const fs::path& path, uint64_t offset, uint64_t count, std::ve
     readExactly(f, out.data(), count, path);
 }
 
+std::vector<uint8_t> littleEndianBytes(const AnyVolume& volume) {
+    std::vector<uint8_t> out(byteCount(volume));
+    std::visit(
+        [&](const auto& vol) {
+            using T = typename std::decay_t<decltype(vol)>::value_type;
+            if constexpr (std::is_same_v<T, Rgb8>) {
+                std::memcpy(out.data(), vol.data(), out.size());
+            } else {
+                for (int64_t i = 0; i < vol.size(); ++i)
+                    storeValue(out.data() + size_t(i) * sizeof(T), vol.data()[i], false);
+            }
+        },
+        volume);
+    return out;
+}
+
 std::vector<uint8_t> readFileBytes(const fs::path& path, uint64_t offset, uint64_t count) {
     std::vector<uint8_t> out;
     readFileInto(path, offset, count, out);

@@ -127,6 +127,10 @@ void storeValue(uint8_t* p, T v, bool bigEndian) {
     std::memcpy(p, b, sizeof(T));
 }
 
+/// The voxel bytes of a volume in little-endian order, the order the writers store (a copy;
+/// needed on big-endian hosts only).
+std::vector<uint8_t> littleEndianBytes(const AnyVolume& volume);
+
 /// Size of a regular file in bytes. Throws NotFoundError when it does not exist, InputError when
 /// it is not a regular file.
 uint64_t fileSize(const std::filesystem::path& path);

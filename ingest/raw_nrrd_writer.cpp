@@ -16,24 +16,9 @@ namespace {
 
 // The slab's bytes as the file stores them (little endian); a copy only on big-endian hosts.
 const uint8_t* littleEndian(const AnyVolume& slab, std::vector<uint8_t>& copy) {
-    if constexpr (std::endian::native == std::endian::little) {
-        (void)copy;
-        return bytesOf(slab);
-    } else {
-        copy.resize(byteCount(slab));
-        std::visit(
-            [&](const auto& vol) {
-                using T = typename std::decay_t<decltype(vol)>::value_type;
-                if constexpr (std::is_same_v<T, Rgb8>) {
-                    std::memcpy(copy.data(), vol.data(), copy.size());
-                } else {
-                    for (int64_t i = 0; i < vol.size(); ++i)
-                        storeValue(copy.data() + size_t(i) * sizeof(T), vol.data()[i], false);
-                }
-            },
-            slab);
-        return copy.data();
-    }
+    if constexpr (std::endian::native == std::endian::little) return bytesOf(slab);
+    copy = littleEndianBytes(slab);
+    return copy.data();
 }
 
 }  // namespace
