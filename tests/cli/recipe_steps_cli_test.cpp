@@ -20,15 +20,6 @@ namespace {
 
 std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 
-/// Every file of the atlas with its hash (SQLite's shared-memory index aside).
-std::map<std::string, std::string> snapshot(const fs::path& atlas) {
-    std::map<std::string, std::string> files;
-    for (const auto& e : fs::recursive_directory_iterator(atlas))
-        if (e.is_regular_file() && e.path().filename() != "atlas.db-shm")
-            files[fs::relative(e.path(), atlas).string()] = hashFile(e.path());
-    return files;
-}
-
 /// Bad input (status 1): one error line that mentions every one of `mentions`.
 void expectInputError(const RunResult& r, const std::vector<std::string>& mentions) {
     EXPECT_EQ(r.status, 1) << r.err;

@@ -16,18 +16,6 @@
 
 namespace cryoatlas::test {
 
-/// Every file of the atlas with its hash, SQLite's shared-memory index aside (a cache of the log)
-/// and an empty log (the same as none).
-inline std::map<std::string, std::string> snapshot(const fs::path& atlas) {
-    std::map<std::string, std::string> files;
-    for (const auto& e : fs::recursive_directory_iterator(atlas)) {
-        if (!e.is_regular_file() || e.path().filename() == "atlas.db-shm") continue;
-        if (e.path().filename() == "atlas.db-wal" && e.file_size() == 0) continue;
-        files[fs::relative(e.path(), atlas).string()] = hashFile(e.path());
-    }
-    return files;
-}
-
 /// An AtlasServer on `atlas`, serving on its own thread until destroyed.
 class Served {
 public:

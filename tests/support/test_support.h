@@ -1,5 +1,5 @@
 // Shared test helpers: a self-deleting temporary directory, the real-data location (which tests
-// skip without), and running the cryoatlas binary as a user would.
+// skip without), running the cryoatlas binary as a user would, and snapshots of an atlas's files.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -8,9 +8,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <random>
 #include <string>
+
+#include "atlas/core/hash.h"
 
 namespace cryoatlas::test {
 
@@ -91,6 +94,18 @@ inline void expectOneErrorLine(const RunResult& r, const std::string& mentions) 
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_EQ(r.err.rfind("cryoatlas: error: ", 0), 0u) << r.err;
     EXPECT_NE(r.err.find(mentions), std::string::npos) << r.err;
+}
+
+/// Every file of the atlas with its hash, SQLite's shared-memory index aside (a cache of the log)
+/// and an empty log (the same as none): equal snapshots mean a command changed nothing.
+inline std::map<std::string, std::string> snapshot(const fs::path& atlas) {
+    std::map<std::string, std::string> files;
+    for (const auto& e : fs::recursive_directory_iterator(atlas)) {
+        if (!e.is_regular_file() || e.path().filename() == "atlas.db-shm") continue;
+        if (e.path().filename() == "atlas.db-wal" && e.file_size() == 0) continue;
+        files[fs::relative(e.path(), atlas).string()] = hashFile(e.path());
+    }
+    return files;
 }
 
 }  // namespace cryoatlas::test
