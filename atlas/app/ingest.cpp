@@ -7,6 +7,7 @@
 #include "atlas/core/error.h"
 #include "atlas/core/log.h"
 #include "atlas/core/text.h"
+#include "ingest/nrrd.h"
 #include "ingest/slice_stack.h"
 #include "ingest/vh_raw.h"
 #include "ingest/volume_file.h"
@@ -23,17 +24,53 @@ bool isVhRaw(const std::vector<std::string>& inputs) {
     return !inputs.empty();
 }
 
+// A source down-sampled from another: its blob streams through the same route as a file.
+store::SourceRecord deriveSource(store::Atlas& atlas, const IngestRequest& o, const Execution& exec) {
+    if (!o.inputs.empty())
+        throw UsageError("give inputs or a source to down-sample, not both", "inputs");
+    if (!o.skip.empty() || o.spacing || o.origin)
+        throw UsageError("a source down-sampled from '" + o.fromSource +
+                             "' takes its geometry; skip, spacing and origin do not apply",
+                         o.skip.empty() ? (o.spacing ? "spacing" : "origin") : "skip");
+    if (o.downsample == ingest::BlockSize{1, 1, 1})
+        throw UsageError("deriving a source from '" + o.fromSource +
+                             "' needs a down-sampling block (its voxels as they are would be the "
+                             "same source)",
+                         "downsample");
+    const store::SourceRecord full = atlas.source(o.fromSource);
+    if (!o.modality.empty() && o.modality != full.modality)
+        throw UsageError("source '" + full.name + "' is " + full.modality + ", not " + o.modality,
+                         "modality");
+    const std::string who = "source '" + full.name + "'";
+    const auto reader = ingest::openNrrd(atlas.blobs().existingPath(full.blob, who));
+    requireCatalogShape(full, reader->type(), reader->dims());
+    const nlohmann::json provenance = {
+        {"kind", "downsampled-source"},
+        {"fullResolution",
+         {{"source", full.name},
+          {"contentHash", full.contentHash},
+          {"block", {o.downsample[0], o.downsample[1], o.downsample[2]}}}}};
+    SourceStream stream;
+    stream.downsample = o.downsample;
+    if (o.slabBytes > 0) stream.slabBytes = o.slabBytes;
+    return exec.run([&] {
+        return storeSource(atlas, o.name, full.modality, *reader, full.geometry, provenance,
+                           stream, exec.progress());
+    });
+}
+
 }  // namespace
 
 store::SourceRecord ingestSource(store::Atlas& atlas, const IngestRequest& o, const Execution& exec) {
     if (o.spacing && !(o.spacing->x > 0 && o.spacing->y > 0 && o.spacing->z > 0))
         throw UsageError("spacing must be three positive numbers in mm, e.g. 0.33,0.33,1", "spacing");
-    if (o.inputs.empty()) throw UsageError("no inputs to ingest", "inputs");
+    if (o.inputs.empty() && o.fromSource.empty()) throw UsageError("no inputs to ingest", "inputs");
     // The name first, so that a taken one fails before minutes of reading.
     if (atlas.hasSource(o.name))
         throw ConflictError("source '" + o.name + "' already exists in atlas " +
                                 atlas.dir().string() + "; choose another name",
                             "name");
+    if (!o.fromSource.empty()) return deriveSource(atlas, o, exec);
     return exec.run([&] {
         std::unique_ptr<ingest::SlabReader> reader;
         ingest::VhRawReader* vhRaw = nullptr;

@@ -1,7 +1,8 @@
 // Ingesting a source (`ingest`, the demo): a slice stack (a directory, a glob, files; PNG/TIFF/
 // JPEG in natural order), a volume file (NRRD, MetaImage, NIfTI-1) or Visible Human .raw slices
 // is read, optionally given its spacing and origin and down-sampled by block averaging, and stored
-// as a new source. It streams: slabs of slices are read, down-sampled and appended to the blob
+// as a new source; or an existing source is down-sampled into a new one that records it as its
+// full-resolution source. It streams: slabs of slices are read, down-sampled and appended to the blob
 // in turn, so memory stays at about two slabs however large the source (the full-resolution
 // Visible Human's 39 GB included; compressed volume files are the exception: they are decoded
 // whole). The name and every header are checked first; the blob is adopted and the row written
@@ -23,6 +24,10 @@ namespace cryoatlas::app {
 struct IngestRequest {
     std::string name, modality;          ///< modality rgb, ct or mri
     std::vector<std::string> inputs;
+    /// Instead of inputs: an existing source of the atlas to down-sample (say, the full-resolution
+    /// slices into the 1 mm volume that is classified); the new source records it as its
+    /// full-resolution source, whose slices a recipe can outline. modality "" takes its modality.
+    std::string fromSource;
     std::vector<std::string> skip;       ///< slice files to leave out, by name or stem
     std::optional<glm::dvec3> spacing;   ///< mm; overrides a volume file's
     std::optional<glm::dvec3> origin;
@@ -32,7 +37,9 @@ struct IngestRequest {
 };
 
 /// Stores the source; its record (with provenance). ConflictError (field "name") when the name
-/// is taken, UsageError for a request that does not fit the inputs (skip with a volume file).
+/// is taken, UsageError for a request that does not fit the inputs (skip with a volume file; a
+/// derived source without a down-sampling block, or with inputs, spacing or origin),
+/// NotFoundError for an unknown fromSource.
 store::SourceRecord ingestSource(store::Atlas& atlas, const IngestRequest& r, const Execution& exec);
 
 }  // namespace cryoatlas::app

@@ -1,7 +1,8 @@
 // cryoatlas ingest ATLAS --name NAME --modality rgb|ct|mri [options] PATH...
 // Reads a slice stack, a volume file or Visible Human .raw slices, optionally down-samples it,
-// and stores it as a new source. Everything is read and checked before the atlas is touched, so
-// a failed ingest leaves the atlas as it was.
+// and stores it as a new source, streaming it slab by slab; or (--from-source) down-samples an
+// existing source into a new one that records it as its full-resolution source. The source's
+// row is written only once every slice was read, so a failed ingest leaves the atlas as it was.
 #include "atlas/app/ingest.h"
 #include "atlas/cli/context.h"
 #include "atlas/core/error.h"
@@ -12,7 +13,8 @@ namespace cryoatlas::cli {
 namespace {
 
 struct IngestOptions {
-    std::string atlas, name, modality, spacing, origin, downsample, rawSize = "2048x1216";
+    std::string atlas, name, modality, spacing, origin, downsample, rawSize = "2048x1216",
+        fromSource;
     std::vector<std::string> skip, inputs;
 };
 
@@ -39,6 +41,11 @@ void run(const IngestOptions& o, Context& ctx) {
     rq.modality = o.modality;
     rq.inputs = o.inputs;
     rq.skip = o.skip;
+    rq.fromSource = o.fromSource;
+    if (o.modality.empty() && o.fromSource.empty())
+        throw UsageError("--modality is required (rgb, ct or mri)");
+    if (o.inputs.empty() && o.fromSource.empty())
+        throw UsageError("give the inputs to ingest, or --from-source NAME");
     try {
         if (!o.spacing.empty()) rq.spacing = text::parseVec3(o.spacing, "--spacing");
         if (!o.origin.empty()) rq.origin = text::parseVec3(o.origin, "--origin");
@@ -74,12 +81,13 @@ void addIngestCommand(CLI::App& app, Context& ctx) {
     cmd->add_option("atlas", o->atlas, "atlas directory")->required();
     cmd->add_option("inputs", o->inputs,
                     "a directory of slices, a glob (quote it), slice files, one volume file "
-                    "(.nrrd .nhdr .mhd .mha .nii .nii.gz), or Visible Human .raw slices")
-        ->required();
+                    "(.nrrd .nhdr .mhd .mha .nii .nii.gz), or Visible Human .raw slices");
     cmd->add_option("--name", o->name, "source name, unique in the atlas")->required();
-    cmd->add_option("--modality", o->modality, "rgb, ct or mri")
-        ->required()
+    cmd->add_option("--modality", o->modality, "rgb, ct or mri (with --from-source: its own)")
         ->check(CLI::IsMember({"rgb", "ct", "mri"}));
+    cmd->add_option("--from-source", o->fromSource,
+                    "instead of inputs: down-sample this source of the atlas (with --downsample); "
+                    "the new source records it as its full-resolution source");
     cmd->add_option("--spacing", o->spacing, "voxel size in mm, X,Y,Z (e.g. 0.33,0.33,1)");
     cmd->add_option("--origin", o->origin, "world mm of the first voxel's centre, X,Y,Z");
     listOption(cmd->add_option("--skip", o->skip,

@@ -13,15 +13,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::runCli;
-
-/// Every file under the atlas with its hash: equal snapshots mean nothing changed.
-std::map<std::string, std::string> snapshot(const fs::path& atlas) {
-    std::map<std::string, std::string> files;
-    for (const auto& e : fs::recursive_directory_iterator(atlas))
-        if (e.is_regular_file() && e.path().filename() != "atlas.db-shm")
-            files[fs::relative(e.path(), atlas).string()] = hashFile(e.path());
-    return files;
-}
+using test::snapshot;
 
 /// The catalog content as `info --json` reports it.
 std::string infoJson(const fs::path& atlas, const fs::path& scratch) {
@@ -317,6 +309,71 @@ TEST_F(CliTest, PhantomIntoAnAtlasIsTheSlicesPhantomAsASource) {
               truth.string() + "'",
           "phantom --name b3 --size 48,40,32",                               // --name needs --into
           "phantom --size 48,40,32"}) {                                      // OUT or --into
+        SCOPED_TRACE(bad);
+        auto r = runCli(bad, dir.path());
+        EXPECT_NE(r.status, 0);
+        expectOneErrorLine(r);
+    }
+    EXPECT_EQ(snapshot(atlas), before);
+}
+
+TEST_F(CliTest, ADownsampledSourceRecordsItsFullResolutionSourceWhoseSlicesARecipeOutlines) {
+    auto ph = runCli("phantom '" + (dir / "p").string() + "' --size 96,96,48 --quiet", dir.path());
+    ASSERT_EQ(ph.status, 0) << ph.err;
+    const std::string slices = "'" + (dir / "p" / "rgb").string() + "' ";
+    auto full = runCli("ingest " + a() + slices + "--name full --modality rgb --spacing 0.5,0.5,1 "
+                       "--json", dir.path());
+    ASSERT_EQ(full.status, 0) << full.err;
+    auto derived = runCli("ingest " + a() + "--from-source full --name rgb --downsample 3,3,1 --json",
+                          dir.path());
+    ASSERT_EQ(derived.status, 0) << derived.err;
+    auto direct = runCli("ingest " + a() + slices + "--name direct --modality rgb --spacing "
+                         "0.5,0.5,1 --downsample 3,3,1 --json", dir.path());
+    ASSERT_EQ(direct.status, 0) << direct.err;
+    const auto f = nlohmann::json::parse(full.out), d = nlohmann::json::parse(derived.out),
+               x = nlohmann::json::parse(direct.out);
+    // The same voxels and grid as down-sampling the slices on the way in, and the link back.
+    EXPECT_EQ(d["contentHash"], x["contentHash"]);
+    EXPECT_EQ(d["geometry"], x["geometry"]);
+    EXPECT_EQ(d["dims"], nlohmann::json::array({32, 32, 48}));
+    EXPECT_EQ(d["modality"], "rgb");
+    EXPECT_EQ(d["provenance"]["kind"], "downsampled-source");
+    EXPECT_EQ(d["provenance"]["fullResolution"]["source"], "full");
+    EXPECT_EQ(d["provenance"]["fullResolution"]["contentHash"], f["contentHash"]);
+
+    // The liver outlined on the full-resolution slices, classified on the down-sampled volume.
+    const nlohmann::json recipe = {
+        {"format", "cryoatlas-recipe-2"},
+        {"object", "liver"},
+        {"source", {{"name", "rgb"}, {"hash", d["contentHash"]}}},
+        {"sources", {{{"name", "full"}, {"hash", f["contentHash"]}}}},
+        {"steps",
+         {{{"op", "classify"},
+           {"mode", "replace"},
+           {"ellipsoids",
+            {{"method", "auto"},
+             {"classes",
+              {{{"label", "liver"},
+                {"f", 3.0},
+                {"outlines",
+                 {{{"axis", "z"},
+                   {"slice", 15},
+                   {"source", "full"},
+                   {"polygon", {{28, 39}, {32, 39}, {32, 43}, {28, 43}}}}}}}}}}}}}}};
+    test::writeFile(dir / "liver.json", recipe.dump());
+    auto seg = runCli("segment " + a() + "--recipe '" + (dir / "liver.json").string() + "' --json",
+                      dir.path());
+    ASSERT_EQ(seg.status, 0) << seg.err;
+    EXPECT_GT(nlohmann::json::parse(seg.out)["statistics"]["voxels"].get<int64_t>(), 100);
+
+    const auto before = snapshot(atlas);
+    for (const std::string& bad : std::vector<std::string>{
+             "ingest " + a() + slices + "--from-source full --name b1 --downsample 2",  // both
+             "ingest " + a() + "--from-source full --name b2",                // no block
+             "ingest " + a() + "--from-source full --name b3 --downsample 2 --spacing 1,1,1",
+             "ingest " + a() + "--from-source full --name b4 --downsample 2 --modality ct",
+             "ingest " + a() + "--from-source nosuch --name b5 --downsample 2",
+             "ingest " + a() + "--name b6 --modality rgb"}) {                  // no inputs
         SCOPED_TRACE(bad);
         auto r = runCli(bad, dir.path());
         EXPECT_NE(r.status, 0);
