@@ -46,6 +46,6 @@ target_compile_definitions(bench_server PRIVATE CRYOATLAS_BINARY="$<TARGET_FILE:
 add_dependencies(bench_server cryoatlas)
 # Out of core: the full-resolution Visible Human's grid as a phantom into an atlas, and .raw
 # slices of it ingested, each as a whole process, against the disk's direct read bandwidth.
-cryoatlas_bench(scale)
+cryoatlas_bench(scale cryoatlas::app)
 target_compile_definitions(bench_scale PRIVATE CRYOATLAS_BINARY="$<TARGET_FILE:cryoatlas>")
 add_dependencies(bench_scale cryoatlas)

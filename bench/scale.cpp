@@ -5,7 +5,10 @@
 // The bound is the disk's sequential read bandwidth, measured in the same run with `dd
 // iflag=direct` (no page cache) on the source blob; the .raw slices are evicted from the page
 // cache (fsync + POSIX_FADV_DONTNEED) before they are ingested. Goals (issue 15): generation and
-// ingest at >= 50% of that bandwidth, anonymous memory <= 4 GiB. Since ingest writes as many
+// ingest at >= 50% of that bandwidth, anonymous memory <= 4 GiB; and one organ (the liver, its
+// mask from the ground truth) rendered at 1024^2 from the memory-mapped blob, evicted from the
+// page cache first, reads <= 2% of the source's bytes (read_bytes of /proc/self/io, which counts
+// what the kernel fetched from the disk, beside the 8^3 bricks the samples touched). Since ingest writes as many
 // bytes as it reads, it is also shown beside a durable plain copy of the same slices (cat into
 // one file, then sync): on disks that write slower than they read, that is its real bound.
 // It needs about 1.1 x the blob plus the .raw slices of disk under DIR; it says so and stops
@@ -29,7 +32,14 @@
 #include <thread>
 #include <vector>
 
+#include "atlas/app/source_views.h"
+#include "atlas/core/image_file.h"
+#include "atlas/core/mask_grid.h"
 #include "bench_support.h"
+#include "ingest/phantom.h"
+#include "render/image_output.h"
+#include "render/ray_caster.h"
+#include "store/atlas.h"
 
 namespace fs = std::filesystem;
 
@@ -113,6 +123,76 @@ fs::path largestFile(const fs::path& dir) {
             best = e.path();
         }
     return best;
+}
+
+// The voxels of one label of the ground truth as a mask grid (tiles stay tiles).
+openvdb::MaskGrid::Ptr labelMask(const openvdb::Int32Grid& truth, int32_t label) {
+    auto mask = openvdb::MaskGrid::create(false);
+    auto acc = mask->getAccessor();
+    for (auto it = truth.cbeginValueOn(); it; ++it) {
+        if (*it != label) continue;
+        if (it.isVoxelValue())
+            acc.setValueOn(it.getCoord());
+        else
+            mask->fill(it.getBoundingBox(), true, true);
+    }
+    return mask;
+}
+
+int64_t readBytesSoFar() {
+    std::ifstream f("/proc/self/io");
+    std::string key;
+    int64_t value = 0;
+    while (f >> key >> value)
+        if (key == "read_bytes:") return value;
+    return -1;
+}
+
+struct OrganRender {
+    double seconds = 0;
+    int64_t diskBytes = 0, touchedBytes = 0, sourceBytes = 0, hits = 0;
+};
+
+// The liver rendered alone at 1024^2 from the atlas's mapped blob, as `render` does.
+OrganRender renderOrgan(const fs::path& atlasDir, const fs::path& truthFile, const fs::path& blob,
+                        const fs::path& png) {
+    cryoatlas::initializeOpenVdb();
+    openvdb::io::File f(truthFile.string());
+    f.open();
+    const auto truth = openvdb::gridPtrCast<openvdb::Int32Grid>(f.readGrid("labels"));
+    f.close();
+    const auto objects = cryoatlas::ingest::phantomObjects(1);
+    int32_t liver = 0;
+    for (size_t i = 0; i < objects.size(); ++i)
+        if (objects[i].name == "liver") liver = int32_t(i + 1);
+    const auto store = cryoatlas::store::Atlas::openReadOnly(atlasDir);
+    cryoatlas::app::SourceViews views(store);
+    const auto field = views.field("rgb");
+    cryoatlas::render::RenderEntry e;
+    e.id = 1;
+    e.name = "liver";
+    e.version = 1;
+    e.mask = std::make_shared<cryoatlas::render::EntryGrid>(*labelMask(*truth, liver), field->dims(),
+                                                            field->geometry());
+    e.surfaceField = e.textureField = field;
+    cryoatlas::render::resolveSources(e);
+    cryoatlas::render::Scene scene;
+    scene.image.width = scene.image.height = 1024;
+    scene.camera.view = cryoatlas::render::View::Anterior;
+    const int fd = ::open(blob.c_str(), O_RDONLY);
+    ::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
+    ::close(fd);
+    OrganRender r;
+    const int64_t before = readBytesSoFar();
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto result = cryoatlas::render::renderScene(scene, {e});
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.diskBytes = readBytesSoFar() - before;
+    r.touchedBytes = field->bytesTouched();
+    r.sourceBytes = field->bytes();
+    r.hits = result.stats.hits;
+    cryoatlas::render::writeRender(result.image, png, {});
+    return r;
 }
 
 void row(const char* what, double mbps, double boundMbps, const char* goal) {
@@ -262,6 +342,9 @@ int main(int argc, char** argv) {
     const double ingMbps = double(rawBytes) / 1e6 / ingestMedian;
     const double catMbps = double(rawBytes) / 1e6 / cryoatlas::bench::median(copySeconds);
 
+    const OrganRender organ =
+        renderOrgan(atlas, dir / "truth.vdb", blob, dir / "liver.png");
+
     const double genMbps = double(blobBytes) / 1e6 / gen.seconds;
     std::printf("\n| figure | ours | bound: dd iflag=direct of the blob | ratio | goal |\n"
                 "|---|---|---|---|---|\n");
@@ -275,6 +358,15 @@ int main(int argc, char** argv) {
     std::printf("| the same slices copied into one file and synced (`cat`, `sync`; median) | %.0f MB/s | "
                 "| ingest / copy %.2f | |\n",
                 catMbps, ingMbps / catMbps);
+    std::printf("\n| liver alone at 1024^2 from the mapped blob, cache evicted | %.2f s | %lld hits | "
+                "|\n|---|---|---|---|\n", organ.seconds, static_cast<long long>(organ.hits));
+    std::printf("| read from the disk (read_bytes) | %.1f MB | %.3f%% of the source's %.1f GB | <= 2%% (%s) |\n",
+                double(organ.diskBytes) / 1e6, 100.0 * double(organ.diskBytes) / double(organ.sourceBytes),
+                double(organ.sourceBytes) / 1e9,
+                double(organ.diskBytes) <= 0.02 * double(organ.sourceBytes) ? "met" : "missed");
+    std::printf("| 8^3 bricks the samples touched | %.1f MB | %.3f%% | |\n",
+                double(organ.touchedBytes) / 1e6,
+                100.0 * double(organ.touchedBytes) / double(organ.sourceBytes));
     std::printf("\n| process | peak RssAnon | peak RSS (VmHWM) | goal RssAnon |\n|---|---|---|---|\n");
     std::printf("| `phantom --into` | %.0f MiB | %.0f MiB | <= 4096 MiB (%s) |\n",
                 double(gen.peakAnonKiB) / 1024, double(gen.peakRssKiB) / 1024,
