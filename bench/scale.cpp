@@ -36,7 +36,6 @@
 #include "atlas/core/image_file.h"
 #include "atlas/core/mask_grid.h"
 #include "bench_support.h"
-#include "ingest/phantom.h"
 #include "render/image_output.h"
 #include "render/ray_caster.h"
 #include "store/atlas.h"
@@ -125,20 +124,6 @@ fs::path largestFile(const fs::path& dir) {
     return best;
 }
 
-// The voxels of one label of the ground truth as a mask grid (tiles stay tiles).
-openvdb::MaskGrid::Ptr labelMask(const openvdb::Int32Grid& truth, int32_t label) {
-    auto mask = openvdb::MaskGrid::create(false);
-    auto acc = mask->getAccessor();
-    for (auto it = truth.cbeginValueOn(); it; ++it) {
-        if (*it != label) continue;
-        if (it.isVoxelValue())
-            acc.setValueOn(it.getCoord());
-        else
-            mask->fill(it.getBoundingBox(), true, true);
-    }
-    return mask;
-}
-
 int64_t readBytesSoFar() {
     std::ifstream f("/proc/self/io");
     std::string key;
@@ -159,12 +144,8 @@ OrganRender renderOrgan(const fs::path& atlasDir, const fs::path& truthFile, con
     cryoatlas::initializeOpenVdb();
     openvdb::io::File f(truthFile.string());
     f.open();
-    const auto truth = openvdb::gridPtrCast<openvdb::Int32Grid>(f.readGrid("labels"));
+    const auto liver = openvdb::gridPtrCast<openvdb::MaskGrid>(f.readGrid("liver"));
     f.close();
-    const auto objects = cryoatlas::ingest::phantomObjects(1);
-    int32_t liver = 0;
-    for (size_t i = 0; i < objects.size(); ++i)
-        if (objects[i].name == "liver") liver = int32_t(i + 1);
     const auto store = cryoatlas::store::Atlas::openReadOnly(atlasDir);
     cryoatlas::app::SourceViews views(store);
     const auto field = views.field("rgb");
@@ -172,8 +153,7 @@ OrganRender renderOrgan(const fs::path& atlasDir, const fs::path& truthFile, con
     e.id = 1;
     e.name = "liver";
     e.version = 1;
-    e.mask = std::make_shared<cryoatlas::render::EntryGrid>(*labelMask(*truth, liver), field->dims(),
-                                                            field->geometry());
+    e.mask = std::make_shared<cryoatlas::render::EntryGrid>(*liver, field->dims(), field->geometry());
     e.surfaceField = e.textureField = field;
     cryoatlas::render::resolveSources(e);
     cryoatlas::render::Scene scene;

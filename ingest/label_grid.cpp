@@ -1,7 +1,7 @@
 #include "ingest/label_grid.h"
 
 #include <algorithm>
-#include <cstring>
+#include <array>
 
 #include "atlas/core/error.h"
 #include "atlas/core/mask_grid.h"
@@ -10,9 +10,9 @@ namespace cryoatlas::ingest {
 
 namespace {
 
-using Leaf = openvdb::Int32Grid::TreeType::LeafNodeType;
-constexpr int64_t kB = 8;                   // OpenVDB's leaf edge
-constexpr int64_t kPruneEvery = 128 / kB;   // block layers between prunes (one level-2 node)
+using Leaf = openvdb::MaskGrid::TreeType::LeafNodeType;
+constexpr int64_t kB = 8;                  // OpenVDB's leaf edge
+constexpr int64_t kPruneEvery = 128 / kB;  // block layers between prunes (one level-2 node)
 
 }  // namespace
 
@@ -22,12 +22,20 @@ LabelGridBuilder::LabelGridBuilder(const Dims& dims, const Geometry& geometry) :
         if (d < 1 || d > (int64_t(1) << 30))
             throw UsageError("a label grid of " + formatDims(dims) +
                              " does not fit OpenVDB's coordinates");
-    mGrid = openvdb::Int32Grid::create(0);
-    mGrid->setName("labels");
-    mGrid->setTransform(transformFromGeometry(geometry));
+    mTransform = transformFromGeometry(geometry);
+    mGrids.resize(255);
     mHash.update(volumeHashHeader(VoxelType::UInt8, dims));
     mPending.reserve(size_t(dims[0] * dims[1] * kB));
     mCounts.assign(256, 0);
+}
+
+openvdb::MaskGrid& LabelGridBuilder::grid(uint8_t label) {
+    auto& g = mGrids[size_t(label) - 1];
+    if (!g) {
+        g = openvdb::MaskGrid::create(false);
+        g->setTransform(mTransform->copy());
+    }
+    return *g;
 }
 
 void LabelGridBuilder::add(int64_t z0, const Volume<uint8_t>& labels) {
@@ -47,14 +55,16 @@ void LabelGridBuilder::add(int64_t z0, const Volume<uint8_t>& labels) {
 }
 
 void LabelGridBuilder::flushBlocks(int64_t slices) {
-    auto& tree = mGrid->tree();
     const int64_t nx = mDims[0], ny = mDims[1];
     const auto at = [&](int64_t x, int64_t y, int64_t z) {
         return mPending[size_t(x + nx * (y + ny * z))];
     };
+    std::array<Leaf*, 256> leaves{};
+    std::vector<uint8_t> present;
     for (int64_t by = 0; by < ny; by += kB)
         for (int64_t bx = 0; bx < nx; bx += kB) {
             const int64_t ex = std::min(kB, nx - bx), ey = std::min(kB, ny - by);
+            const openvdb::Coord origin{int(bx), int(by), int(mPendingZ)};
             const uint8_t first = at(bx, by, 0);
             bool uniform = ex == kB && ey == kB && slices == kB;
             for (int64_t z = 0; z < slices && uniform; ++z)
@@ -64,29 +74,33 @@ void LabelGridBuilder::flushBlocks(int64_t slices) {
                             uniform = false;
                             break;
                         }
-            const openvdb::Coord origin{int(bx), int(by), int(mPendingZ)};
             if (uniform) {
-                if (first != 0) tree.addTile(1, origin, int32_t(first), true);
+                if (first != 0) grid(first).tree().addTile(1, origin, true, true);
                 continue;
             }
-            auto* leaf = new Leaf(origin, 0, false);
-            bool any = false;
+            present.clear();
             for (int64_t z = 0; z < slices; ++z)
                 for (int64_t y = 0; y < ey; ++y)
-                    for (int64_t x = 0; x < ex; ++x)
-                        if (const uint8_t v = at(bx + x, by + y, z)) {
-                            leaf->setValueOn(Leaf::coordToOffset(origin.offsetBy(int(x), int(y), int(z))),
-                                             int32_t(v));
-                            any = true;
+                    for (int64_t x = 0; x < ex; ++x) {
+                        const uint8_t v = at(bx + x, by + y, z);
+                        if (v == 0) continue;
+                        if (!leaves[v]) {
+                            leaves[v] = new Leaf(origin, false, false);
+                            present.push_back(v);
                         }
-            if (any)
-                tree.addLeaf(leaf);
-            else
-                delete leaf;
+                        leaves[v]->setValueOn(
+                            Leaf::coordToOffset(origin.offsetBy(int(x), int(y), int(z))));
+                    }
+            for (uint8_t v : present) {
+                grid(v).tree().addLeaf(leaves[v]);
+                leaves[v] = nullptr;
+            }
         }
     mPending.clear();
     mPendingZ += slices;
-    if ((mPendingZ / kB) % kPruneEvery == 0) tree.prune();
+    if ((mPendingZ / kB) % kPruneEvery == 0)
+        for (auto& g : mGrids)
+            if (g) g->tree().prune();
 }
 
 LabelGridBuilder::Result LabelGridBuilder::finish() {
@@ -95,41 +109,55 @@ LabelGridBuilder::Result LabelGridBuilder::finish() {
                          " label slices added");
     const size_t sliceBytes = size_t(mDims[0] * mDims[1]);
     if (!mPending.empty()) flushBlocks(int64_t(mPending.size() / sliceBytes));
-    mGrid->tree().prune();
     Result r;
-    r.grid = mGrid;
-    r.contentHash = mHash.hex();
     size_t last = 0;
     for (size_t l = 0; l < mCounts.size(); ++l)
         if (mCounts[l]) last = l;
     r.voxelsByLabel.assign(mCounts.begin(), mCounts.begin() + std::ptrdiff_t(last + 1));
+    for (size_t l = 1; l <= last; ++l) {
+        if (!mGrids[l - 1]) grid(uint8_t(l));  // a label that is absent gets an empty grid
+        mGrids[l - 1]->tree().prune();
+        r.grids.push_back(mGrids[l - 1]);
+    }
+    r.contentHash = mHash.hex();
     return r;
 }
 
-Volume<uint8_t> labelsFromGrid(const openvdb::Int32Grid& grid, const Dims& dims) {
+Volume<uint8_t> labelsFromGrids(const std::vector<openvdb::MaskGrid::Ptr>& grids, const Dims& dims) {
     Volume<uint8_t> out(dims);
-    for (auto it = grid.cbeginValueOn(); it; ++it) {
-        const openvdb::CoordBBox box = it.getBoundingBox();
-        for (int z = std::max(0, box.min().z()); z <= std::min<int>(int(dims[2]) - 1, box.max().z()); ++z)
-            for (int y = std::max(0, box.min().y()); y <= std::min<int>(int(dims[1]) - 1, box.max().y()); ++y)
-                for (int x = std::max(0, box.min().x()); x <= std::min<int>(int(dims[0]) - 1, box.max().x()); ++x)
-                    out(x, y, z) = uint8_t(*it);
-    }
+    for (size_t i = 0; i < grids.size(); ++i)
+        for (auto it = grids[i]->cbeginValueOn(); it; ++it) {
+            const openvdb::CoordBBox box = it.getBoundingBox();
+            const auto lo = [&](int a) { return std::max<int64_t>(0, box.min()[a]); };
+            const auto hi = [&](int a) { return std::min<int64_t>(dims[size_t(a)] - 1, box.max()[a]); };
+            for (int64_t z = lo(2); z <= hi(2); ++z)
+                for (int64_t y = lo(1); y <= hi(1); ++y)
+                    for (int64_t x = lo(0); x <= hi(0); ++x) out(x, y, z) = uint8_t(i + 1);
+        }
     return out;
 }
 
-void writeLabelGrid(const openvdb::Int32Grid& grid, const std::filesystem::path& file,
-                    const std::map<std::string, std::string>& metadata) {
+void writeLabelGrids(const std::vector<openvdb::MaskGrid::Ptr>& grids,
+                     const std::vector<std::string>& names, const std::filesystem::path& file,
+                     const std::map<std::string, std::string>& metadata) {
+    if (names.size() < grids.size())
+        throw UsageError(file.string() + ": " + std::to_string(grids.size()) + " label grids but " +
+                         std::to_string(names.size()) + " names");
     initializeOpenVdb();
     try {
-        openvdb::io::File f(file.string());
+        openvdb::GridCPtrVec out;
+        for (size_t i = 0; i < grids.size(); ++i) {
+            auto g = grids[i]->copyGrid();
+            g->setName(names[i]);
+            out.push_back(g);
+        }
         openvdb::MetaMap meta;
         for (const auto& [k, v] : metadata) meta.insertMeta(k, openvdb::StringMetadata(v));
-        openvdb::GridCPtrVec grids{grid.copyGrid()};
-        f.write(grids, meta);
+        openvdb::io::File f(file.string());
+        f.write(out, meta);
         f.close();
     } catch (const std::exception& e) {
-        throw IoError(file.string() + ": cannot write the label grid: " + e.what());
+        throw IoError(file.string() + ": cannot write the label grids: " + e.what());
     }
 }
 

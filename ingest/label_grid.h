@@ -1,11 +1,13 @@
-// Ground-truth labels as a sparse OpenVDB grid, for a phantom too large to hold as a dense label
-// volume: an Int32Grid named "labels" in voxel index space (voxel (x, y, z) is grid coordinate
-// (x, y, z); background 0, the gel), with the volume's world transform. It is built slab by slab
-// as the labels are made: each 8^3 block of one label becomes an active tile, a block of gel
-// nothing, and only blocks that a surface crosses become leaves; the tree is pruned as it grows,
-// so its memory follows the objects' surfaces, not their volume. The dense volume's content hash
-// (hashVolume's) is computed as the slices pass, so a reviewer can compare it with a phantom
-// generated in memory.
+// Ground-truth labels as sparse OpenVDB grids, for a phantom too large to hold as a dense label
+// volume: one MaskGrid per label (1 .. 255; 0, the gel, has none) in voxel index space (voxel
+// (x, y, z) is grid coordinate (x, y, z)), with the volume's world transform, named by the
+// caller (the phantom's object names). They are built slab by slab as the labels are made: an
+// 8^3 block of one label becomes an active tile of that label's grid, and a block that a surface
+// crosses becomes a 64-byte leaf in the grid of each label it holds; the trees are pruned as they
+// grow, so memory follows the objects' surfaces, not their volume (a grid of int32 labels held
+// 2 KB per surface block). They are the form an atlas entry's mask takes, so an object's truth
+// is directly comparable with an entry. The dense volume's content hash (hashVolume's) is
+// computed as the slices pass, so a reviewer can compare it with a phantom generated in memory.
 #pragma once
 
 #include <filesystem>
@@ -27,18 +29,20 @@ public:
     /// The next slices: z0 must be where the previous ones ended, and x, y the volume's.
     void add(int64_t z0, const Volume<uint8_t>& labels);
     struct Result {
-        openvdb::Int32Grid::Ptr grid;
-        std::string contentHash;            ///< hashVolume of the dense label volume
-        std::vector<int64_t> voxelsByLabel;  ///< voxels of each label, 0 (gel) first
+        std::vector<openvdb::MaskGrid::Ptr> grids;  ///< [label - 1], up to the largest label seen
+        std::string contentHash;                    ///< hashVolume of the dense label volume
+        std::vector<int64_t> voxelsByLabel;         ///< voxels of each label, 0 (gel) first
     };
     /// UsageError unless every slice was added.
     Result finish();
 
 private:
     void flushBlocks(int64_t slices);
+    openvdb::MaskGrid& grid(uint8_t label);
 
     Dims mDims;
-    openvdb::Int32Grid::Ptr mGrid;
+    openvdb::math::Transform::Ptr mTransform;
+    std::vector<openvdb::MaskGrid::Ptr> mGrids;  ///< [label - 1], made on first use
     Sha256 mHash;
     std::vector<uint8_t> mPending;  ///< up to 8 slices not yet turned into blocks
     int64_t mPendingZ = 0;          ///< the first pending slice
@@ -46,12 +50,15 @@ private:
     std::vector<int64_t> mCounts;
 };
 
-/// The labels of voxels [0, dims) of a grid made by LabelGridBuilder, as a dense volume.
-Volume<uint8_t> labelsFromGrid(const openvdb::Int32Grid& grid, const Dims& dims);
+/// The labels of voxels [0, dims) painted back from grids made by LabelGridBuilder (grid i holds
+/// label i + 1), as a dense volume.
+Volume<uint8_t> labelsFromGrids(const std::vector<openvdb::MaskGrid::Ptr>& grids, const Dims& dims);
 
-/// Writes the grid as a .vdb file with `metadata` as file-level string metadata. Throws IoError
-/// naming the file when it cannot be written.
-void writeLabelGrid(const openvdb::Int32Grid& grid, const std::filesystem::path& file,
-                    const std::map<std::string, std::string>& metadata);
+/// Writes the grids as one .vdb file, grid i named names[i] (UsageError when a grid has no name),
+/// with `metadata` as file-level string metadata. Throws IoError naming the file when it cannot
+/// be written.
+void writeLabelGrids(const std::vector<openvdb::MaskGrid::Ptr>& grids,
+                     const std::vector<std::string>& names, const std::filesystem::path& file,
+                     const std::map<std::string, std::string>& metadata);
 
 }  // namespace cryoatlas::ingest

@@ -110,10 +110,12 @@ PhantomIntoResult makePhantomInto(const PhantomIntoRequest& rq, const Execution&
                 r.voxelsByLabel = labels.voxelsByLabel;
                 p["labelHash"] = r.labelHash;
                 if (rq.truth.empty()) return;
-                ingest::writeLabelGrid(*labels.grid, rq.truth,
-                                       {{"cryoatlas-phantom-seed", std::to_string(o.seed)},
-                                        {"cryoatlas-source", rq.name},
-                                        {"cryoatlas-label-hash", r.labelHash}});
+                std::vector<std::string> names;
+                for (const auto& object : ingest::phantomObjects(o.seed)) names.push_back(object.name);
+                ingest::writeLabelGrids(labels.grids, names, rq.truth,
+                                        {{"cryoatlas-phantom-seed", std::to_string(o.seed)},
+                                         {"cryoatlas-source", rq.name},
+                                         {"cryoatlas-label-hash", r.labelHash}});
                 r.truth = rq.truth;
                 p["truth"] = fs::absolute(rq.truth).string();
             };

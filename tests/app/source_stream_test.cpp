@@ -7,6 +7,8 @@
 
 #include <filesystem>
 
+#include <openvdb/openvdb.h>
+
 #include "atlas/app/ingest.h"
 #include "atlas/app/phantom.h"
 #include "atlas/app/source_io.h"
@@ -158,6 +160,18 @@ TEST_F(SourceStream, APhantomGoesStraightIntoTheAtlasWithItsGroundTruth) {
     EXPECT_EQ(got.source.provenance.at("labelHash"), got.labelHash);
     EXPECT_EQ(got.objects, whole.description.at("objects").size());
     ASSERT_TRUE(fs::exists(dir / "truth.vdb"));
+    // The truth file holds one mask grid per object, named after it.
+    openvdb::io::File truth((dir / "truth.vdb").string());
+    truth.open();
+    const auto liver = truth.readGrid("liver");
+    truth.close();
+    ASSERT_TRUE(liver);
+    int64_t liverVoxels = 0;
+    for (int64_t i = 0; i < whole.labels.size(); ++i)
+        liverVoxels += whole.labels.data()[i] != 0 &&
+                       whole.description["objects"][whole.labels.data()[i] - 1]["name"] == "liver";
+    EXPECT_EQ(int64_t(liver->activeVoxelCount()), liverVoxels);
+    EXPECT_GT(liverVoxels, 0);
     const AnyVolume stored = app::loadSource(*atlas, atlas->source("phantom"));
     EXPECT_EQ(hashVolume(stored), got.source.contentHash);
 

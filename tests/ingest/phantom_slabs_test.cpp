@@ -1,7 +1,7 @@
 // The phantom by slabs: PhantomColourReader gives, for slabs of 1, 2 and 7 slices (thinner than
 // the rasteriser's 8^3 blocks, and not dividing the volume), exactly makePhantom's colour volume
 // and labels, with slab artefacts on; and the sparse ground truth built from those slabs reads
-// back as the dense labels, with their hash and voxel counts.
+// back as the dense labels (one mask grid per object), with their hash and voxel counts.
 #include <gtest/gtest.h>
 
 #include "atlas/core/error.h"
@@ -36,7 +36,7 @@ TEST(PhantomSlabs, SlabsOfAnyThicknessAreTheWholePhantomAndItsGroundTruth) {
         EXPECT_TRUE(std::equal(rgb.data(), rgb.data() + rgb.size(), whole.rgb.data()));
         const LabelGridBuilder::Result r = truth->finish();
         EXPECT_EQ(r.contentHash, hashVolume(AnyVolume(whole.labels)));
-        const Volume<uint8_t> back = labelsFromGrid(*r.grid, o.size);
+        const Volume<uint8_t> back = labelsFromGrids(r.grids, o.size);
         EXPECT_TRUE(std::equal(back.data(), back.data() + back.size(), whole.labels.data()));
         int64_t total = 0;
         for (size_t l = 0; l < r.voxelsByLabel.size(); ++l) {
@@ -46,8 +46,13 @@ TEST(PhantomSlabs, SlabsOfAnyThicknessAreTheWholePhantomAndItsGroundTruth) {
             total += r.voxelsByLabel[l];
         }
         EXPECT_EQ(total, whole.labels.size());
-        // Sparse: uniform blocks are tiles, so there are fewer leaves than blocks.
-        EXPECT_LT(r.grid->tree().leafCount(), size_t(5 * 5 * 4));
+        // One grid per label; sparse: a label's uniform blocks are tiles, so each grid has fewer
+        // leaves than the volume has blocks, and the gel has none.
+        ASSERT_EQ(r.grids.size(), r.voxelsByLabel.size() - 1);
+        for (size_t l = 0; l < r.grids.size(); ++l) {
+            EXPECT_EQ(int64_t(r.grids[l]->activeVoxelCount()), r.voxelsByLabel[l + 1]) << l + 1;
+            EXPECT_LT(r.grids[l]->tree().leafCount(), size_t(5 * 5 * 4));
+        }
     }
 }
 
