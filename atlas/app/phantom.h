@@ -40,7 +40,7 @@ PhantomResult makePhantom(const PhantomRequest& r, const Execution& exec);
 struct PhantomIntoRequest {
     std::string atlas;        ///< an existing atlas
     std::string name = "rgb";  ///< the new source's name
-    std::string truth;        ///< where to write the ground-truth label grid (.vdb); "" = none
+    std::string truth;        ///< where to write the ground truth, a mask grid per object (.vdb); "" = none
     ingest::PhantomOptions phantom;
     size_t slabBytes = 0;  ///< bytes generated at a time; 0: SourceStream's default
 };

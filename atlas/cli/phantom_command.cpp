@@ -2,7 +2,7 @@
 // slice stacks, the label volume, phantom.json, CT landmarks). OUT must not exist or be empty;
 // on failure nothing is left behind.
 // cryoatlas phantom --into ATLAS [--name rgb] [--truth FILE.vdb]: writes the colour volume
-// straight into an atlas as a source, slab by slab, with the ground truth as a sparse label grid
+// straight into an atlas as a source, slab by slab, with the ground truth as sparse mask grids
 // (any size up to 8192 per axis, such as the full-resolution Visible Human's 2048,1216,5189).
 #include "atlas/app/phantom.h"
 #include "atlas/core/error.h"
@@ -38,7 +38,8 @@ void addPhantomCommand(CLI::App& app, Context& ctx) {
         ->default_val("rgb")
         ->needs(into);
     cmd->add_option("--truth", o->truth,
-                    "with --into: write the ground truth as a sparse OpenVDB label grid (.vdb)")
+                    "with --into: write the ground truth as one OpenVDB mask grid per object, named "
+                    "after it, in one .vdb file")
         ->needs(into);
     addPhantomOptions(*cmd, o->phantom);
     addCommonOptions(*cmd, ctx, true);
