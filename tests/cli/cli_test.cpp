@@ -25,6 +25,19 @@ void expectOneErrorLine(const test::RunResult& r) {
     EXPECT_EQ(r.err.rfind("cryoatlas: error: ", 0), 0u) << r.err;
 }
 
+/// Each command is refused with one error line, and none of them changes the atlas.
+void expectRefusedLeavingTheAtlas(const fs::path& atlas, const std::vector<std::string>& commands,
+                                  const fs::path& scratch) {
+    const auto before = snapshot(atlas);
+    for (const std::string& bad : commands) {
+        SCOPED_TRACE(bad);
+        auto r = runCli(bad, scratch);
+        EXPECT_NE(r.status, 0);
+        expectOneErrorLine(r);
+    }
+    EXPECT_EQ(snapshot(atlas), before);
+}
+
 class CliTest : public ::testing::Test {
 protected:
     void SetUp() override {
@@ -302,19 +315,14 @@ TEST_F(CliTest, PhantomIntoAnAtlasIsTheSlicesPhantomAsASource) {
     ASSERT_EQ(ingest.status, 0) << ingest.err;
     EXPECT_EQ(nlohmann::json::parse(ingest.out)["contentHash"], s["rgb"]["hash"]);
 
-    const auto before = snapshot(atlas);
-    for (const std::string& bad : std::vector<std::string>{
-             "phantom --into " + a() + "--name body --size 48,40,32",           // the name is taken
-          "phantom --into " + a() + "--name b2 --size 48,40,32 --truth '" +  // the truth exists
-              truth.string() + "'",
-          "phantom --name b3 --size 48,40,32",                               // --name needs --into
-          "phantom --size 48,40,32"}) {                                      // OUT or --into
-        SCOPED_TRACE(bad);
-        auto r = runCli(bad, dir.path());
-        EXPECT_NE(r.status, 0);
-        expectOneErrorLine(r);
-    }
-    EXPECT_EQ(snapshot(atlas), before);
+    expectRefusedLeavingTheAtlas(
+        atlas,
+        {"phantom --into " + a() + "--name body --size 48,40,32",           // the name is taken
+         "phantom --into " + a() + "--name b2 --size 48,40,32 --truth '" +  // the truth exists
+             truth.string() + "'",
+         "phantom --name b3 --size 48,40,32",                               // --name needs --into
+         "phantom --size 48,40,32"},                                        // OUT or --into
+        dir.path());
 }
 
 TEST_F(CliTest, ADownsampledSourceRecordsItsFullResolutionSourceWhoseSlicesARecipeOutlines) {
@@ -366,20 +374,15 @@ TEST_F(CliTest, ADownsampledSourceRecordsItsFullResolutionSourceWhoseSlicesAReci
     ASSERT_EQ(seg.status, 0) << seg.err;
     EXPECT_GT(nlohmann::json::parse(seg.out)["statistics"]["voxels"].get<int64_t>(), 100);
 
-    const auto before = snapshot(atlas);
-    for (const std::string& bad : std::vector<std::string>{
-             "ingest " + a() + slices + "--from-source full --name b1 --downsample 2",  // both
-             "ingest " + a() + "--from-source full --name b2",                // no block
-             "ingest " + a() + "--from-source full --name b3 --downsample 2 --spacing 1,1,1",
-             "ingest " + a() + "--from-source full --name b4 --downsample 2 --modality ct",
-             "ingest " + a() + "--from-source nosuch --name b5 --downsample 2",
-             "ingest " + a() + "--name b6 --modality rgb"}) {                  // no inputs
-        SCOPED_TRACE(bad);
-        auto r = runCli(bad, dir.path());
-        EXPECT_NE(r.status, 0);
-        expectOneErrorLine(r);
-    }
-    EXPECT_EQ(snapshot(atlas), before);
+    expectRefusedLeavingTheAtlas(
+        atlas,
+        {"ingest " + a() + slices + "--from-source full --name b1 --downsample 2",  // both
+         "ingest " + a() + "--from-source full --name b2",                          // no block
+         "ingest " + a() + "--from-source full --name b3 --downsample 2 --spacing 1,1,1",
+         "ingest " + a() + "--from-source full --name b4 --downsample 2 --modality ct",
+         "ingest " + a() + "--from-source nosuch --name b5 --downsample 2",
+         "ingest " + a() + "--name b6 --modality rgb"},                            // no inputs
+        dir.path());
 }
 
 TEST_F(CliTest, DemoBuildsTheAtlasAndImages) {
