@@ -9,6 +9,8 @@
 
 #include <algorithm>
 #include <climits>
+#include <cstdio>
+#include <cstring>
 
 #include "atlas/core/error.h"
 
@@ -141,6 +143,110 @@ std::vector<uint8_t> inflateBytes(const uint8_t* data, size_t bytes, int64_t exp
     out.resize(static_cast<size_t>(std::min<uint64_t>(bound, std::max<size_t>(bytes * 4, 4096))));
     out.resize(inflater.run(data, bytes, out, bound, true));
     return out;
+}
+
+struct InflateFile::Impl {
+    std::string what;
+    std::FILE* file = nullptr;
+    z_stream stream{};
+    std::vector<uint8_t> buffer = std::vector<uint8_t>(size_t(1) << 20);
+    bool eof = false;    // the file has no more bytes
+    bool ended = false;  // the stream's last member ended and nothing follows
+
+    // Keeps the unread input, and fills the rest of the buffer from the file.
+    void refill() {
+        const size_t keep = stream.avail_in;
+        if (keep > 0 && stream.next_in != buffer.data()) std::memmove(buffer.data(), stream.next_in, keep);
+        const size_t got = std::fread(buffer.data() + keep, 1, buffer.size() - keep, file);
+        if (got == 0) {
+            if (std::ferror(file)) throw IoError(what + ": reading compressed data failed");
+            eof = true;
+        }
+        stream.next_in = buffer.data();
+        stream.avail_in = uInt(keep + got);
+    }
+    InputError truncated() const {
+        return InputError(what + ": compressed data is truncated (the stream ends without its end "
+                                 "marker)");
+    }
+    // After a member's end: another gzip member, the end of the file, or corrupt trailing data.
+    void afterMember() {
+        if (stream.avail_in < 2 && !eof) refill();
+        if (stream.avail_in == 0 && eof) {
+            ended = true;
+            return;
+        }
+        if (isGzipMagic(stream.next_in, stream.avail_in)) {
+            inflateReset(&stream);
+            return;
+        }
+        throw InputError(what + ": trailing data after the end of the compressed stream (the "
+                                "file is corrupt)");
+    }
+    // Inflates into [dst, dst + n); returns the bytes produced (fewer only at the stream's end).
+    size_t inflateSome(uint8_t* dst, size_t n) {
+        size_t done = 0;
+        while (done < n && !ended) {
+            if (stream.avail_in == 0) {
+                refill();
+                if (stream.avail_in == 0) throw truncated();
+            }
+            stream.next_out = dst + done;
+            stream.avail_out = clampToUInt(n - done);
+            const uInt before = stream.avail_out;
+            const int rc = inflate(&stream, Z_NO_FLUSH);
+            done += before - stream.avail_out;
+            if (rc == Z_STREAM_END) {
+                afterMember();
+            } else if (rc == Z_BUF_ERROR) {
+                if (stream.avail_in == 0 && eof) throw truncated();
+            } else if (rc != Z_OK) {
+                throw InputError(what + ": compressed data is corrupt (zlib: " +
+                                 std::string(stream.msg ? stream.msg : zError(rc)) + ")");
+            }
+        }
+        return done;
+    }
+};
+
+InflateFile::InflateFile(const std::filesystem::path& path, uint64_t offset, std::string what)
+    : m(std::make_unique<Impl>()) {
+    m->what = std::move(what);
+    m->file = std::fopen(path.c_str(), "rb");
+    if (!m->file) throw InputError(m->what + ": cannot open " + path.string());
+    if (std::fseek(m->file, long(offset), SEEK_SET) != 0) {
+        std::fclose(m->file);
+        throw InputError(m->what + ": cannot seek to byte " + std::to_string(offset));
+    }
+    if (inflateInit2(&m->stream, 15 + 32) != Z_OK) {
+        std::fclose(m->file);
+        throw Error(m->what + ": cannot initialise zlib");
+    }
+}
+
+InflateFile::~InflateFile() {
+    inflateEnd(&m->stream);
+    std::fclose(m->file);
+}
+
+void InflateFile::read(uint8_t* dst, size_t n) {
+    if (m->inflateSome(dst, n) != n) throw m->truncated();
+}
+
+void InflateFile::skip(uint64_t n) {
+    std::vector<uint8_t> sink(size_t(std::min<uint64_t>(n, uint64_t(1) << 20)));
+    while (n > 0) {
+        const size_t k = size_t(std::min<uint64_t>(n, sink.size()));
+        read(sink.data(), k);
+        n -= k;
+    }
+}
+
+void InflateFile::expectEnd() {
+    uint8_t probe = 0;
+    if (m->inflateSome(&probe, 1) != 0)
+        throw InputError(m->what + ": compressed data inflates to more bytes than the header "
+                                   "describes");
 }
 
 std::vector<uint8_t> gzipBytes(const uint8_t* data, size_t bytes, int level) {

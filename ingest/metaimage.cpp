@@ -119,9 +119,9 @@ Geometry readGeometry(const MetaHeader& h, int ndims) {
 }
 
 
-// The header, and where the data lies: `raw` for uncompressed data; for compressed data the
-// inflated volume in `decoded` (a zlib stream cannot be read from the middle).
-void describeMetaImage(const fs::path& path, RawFileData& raw, std::optional<AnyVolume>& decoded) {
+// The header, and where the data lies, in `raw`. With `decoded` given, compressed data is inflated
+// whole into it (the whole-volume read); without, `raw` describes the compressed stream.
+void describeMetaImage(const fs::path& path, RawFileData& raw, std::optional<AnyVolume>* decoded) {
     const std::string file = path.string();
     const MetaHeader h = parseHeader(readFilePrefix(path, kMaxHeaderBytes), file);
 
@@ -178,16 +178,20 @@ void describeMetaImage(const fs::path& path, RawFileData& raw, std::optional<Any
         // The stream runs to the end of the file, and its own end marker and checksum decide
         // where it stops. CompressedDataSize is not trusted: real files carry stale values
         // (VTK's frogtissue.mhd says 260020 for a 262087-byte stream).
-        const auto bytes = readFileRest(dataPath, local ? h.dataOffset : 0);
-        decoded = inflateRaw(bytes.data(), bytes.size(), layout, geometry, what);
-        return;
+        if (decoded) {
+            const auto bytes = readFileRest(dataPath, local ? h.dataOffset : 0);
+            *decoded = inflateRaw(bytes.data(), bytes.size(), layout, geometry, what);
+            return;
+        }
+        raw.compressed = true;
+        raw.extra = ExtraBytes::Reject;
     }
     raw.layout = layout;
     raw.geometry = geometry;
     raw.what = what;
     raw.path = local ? path : dataPath;
     raw.offset = local ? int64_t(h.dataOffset) : headerSize;
-    raw.extra = local ? ExtraBytes::Allow : ExtraBytes::Reject;
+    if (!raw.compressed) raw.extra = local ? ExtraBytes::Allow : ExtraBytes::Reject;
 }
 
 }  // namespace
@@ -195,15 +199,14 @@ void describeMetaImage(const fs::path& path, RawFileData& raw, std::optional<Any
 AnyVolume readMetaImage(const fs::path& path) {
     RawFileData raw;
     std::optional<AnyVolume> decoded;
-    describeMetaImage(path, raw, decoded);
+    describeMetaImage(path, raw, &decoded);
     return decoded ? std::move(*decoded) : readRawFile(raw);
 }
 
 std::unique_ptr<SlabReader> openMetaImage(const fs::path& path) {
     RawFileData raw;
-    std::optional<AnyVolume> decoded;
-    describeMetaImage(path, raw, decoded);
-    return decoded ? memoryReader(std::move(*decoded)) : openRawFile(raw);
+    describeMetaImage(path, raw, nullptr);
+    return openRawFile(raw);
 }
 
 }  // namespace cryoatlas::ingest

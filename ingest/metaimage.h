@@ -14,7 +14,7 @@ namespace cryoatlas::ingest {
 /// Reads a .mhd or .mha file. Types that do not fit uint8/uint16 become Float32.
 /// Throws InputError naming the file and field on bad input.
 AnyVolume readMetaImage(const std::filesystem::path& path);
-/// The same file read slab by slab: uncompressed data is read a slab at a time, in place; zlib data (.zraw) is inflated whole when the reader opens. Throws as readMetaImage.
+/// The same file read slab by slab: uncompressed data is read a slab at a time, in place; zlib data (.zraw) is inflated as the slabs are read in order. Throws as readMetaImage.
 std::unique_ptr<SlabReader> openMetaImage(const std::filesystem::path& path);
 
 }  // namespace cryoatlas::ingest

@@ -209,18 +209,23 @@ Geometry readGeometry(const NiftiHeader& h, const Dims& dims) {
 }
 
 
-// The header and where the data lies. A .nii is read header first (`inflated` stays empty); a
-// .nii.gz (by its gzip magic) is inflated whole, header and data, into `inflated`.
-RawFileData describeNifti(const fs::path& path, std::vector<uint8_t>& inflated) {
+// The header and where the data lies. A .nii is read header first (`inflated` stays empty). A
+// .nii.gz (by its gzip magic) is inflated whole, header and data, into `inflated` when it is
+// given (the whole-volume read); without it, only the header is inflated, and the result
+// describes the compressed stream.
+RawFileData describeNifti(const fs::path& path, std::vector<uint8_t>* inflated) {
     const std::string file = path.string();
     std::vector<uint8_t> bytes =
         readFileBytes(path, 0, std::min<uint64_t>(fileSize(path), kHeaderBytes));
     const bool gzip = bytes.size() >= 2 && bytes[0] == 0x1f && bytes[1] == 0x8b;
-    if (gzip) {
+    if (gzip && inflated) {
         const auto compressed = readFileRest(path, 0);
-        inflated = inflateBytes(compressed.data(), compressed.size(), -1, file);
+        *inflated = inflateBytes(compressed.data(), compressed.size(), -1, file);
+    } else if (gzip) {
+        bytes.resize(kHeaderBytes);
+        InflateFile(path, 0, file).read(bytes.data(), bytes.size());
     }
-    const std::vector<uint8_t>& head = gzip ? inflated : bytes;
+    const std::vector<uint8_t>& head = gzip && inflated ? *inflated : bytes;
     const NiftiHeader h(head.data(), head.size(), file);
 
     const DataType dt = parseDatatype(h.i16(kDatatype), h);
@@ -248,6 +253,11 @@ RawFileData describeNifti(const fs::path& path, std::vector<uint8_t>& inflated) 
         throw InputError(h.what("vox_offset") + ": " + std::to_string(voxOffset) +
                          " must be a whole number of bytes, at least 348 (usually 352)");
     d.offset = int64_t(voxOffset);
+    if (gzip && !inflated) {
+        d.compressed = true;  // the header is inside the stream: skip it there
+        d.skip = uint64_t(voxOffset);
+        d.offset = 0;
+    }
     return d;
 }
 
@@ -261,14 +271,12 @@ AnyVolume decodeInflated(const RawFileData& d, const std::vector<uint8_t>& infla
 
 AnyVolume readNifti(const fs::path& path) {
     std::vector<uint8_t> inflated;
-    const RawFileData d = describeNifti(path, inflated);
+    const RawFileData d = describeNifti(path, &inflated);
     return inflated.empty() ? readRawFile(d) : decodeInflated(d, inflated);
 }
 
 std::unique_ptr<SlabReader> openNifti(const fs::path& path) {
-    std::vector<uint8_t> inflated;
-    const RawFileData d = describeNifti(path, inflated);
-    return inflated.empty() ? openRawFile(d) : memoryReader(decodeInflated(d, inflated));
+    return openRawFile(describeNifti(path, nullptr));
 }
 
 }  // namespace cryoatlas::ingest

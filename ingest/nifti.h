@@ -13,7 +13,7 @@ namespace cryoatlas::ingest {
 
 /// Reads a NIfTI-1 file. Throws InputError naming the file and field on bad input.
 AnyVolume readNifti(const std::filesystem::path& path);
-/// The same file read slab by slab: a .nii is read a slab at a time, in place; a .nii.gz is inflated whole when the reader opens. Throws as readNifti.
+/// The same file read slab by slab: a .nii is read a slab at a time, in place; a .nii.gz is inflated as the slabs are read in order. Throws as readNifti.
 std::unique_ptr<SlabReader> openNifti(const std::filesystem::path& path);
 
 }  // namespace cryoatlas::ingest

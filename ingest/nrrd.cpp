@@ -475,8 +475,12 @@ AnyVolume readNrrd(const fs::path& path) { return std::move(readNrrdData(path, f
 
 std::unique_ptr<SlabReader> openNrrd(const fs::path& path) {
     const NrrdData d = describeNrrd(path, false, nullptr);
-    if (d.gzip) return memoryReader(readNrrdVoxels(d));
-    return openRawFile(d.raw);
+    if (!d.gzip) return openRawFile(d.raw);
+    RawFileData gz = d.raw;
+    gz.compressed = true;
+    gz.offset = int64_t(d.start);
+    gz.extra = ExtraBytes::Reject;  // as inflateRaw: the stream holds the voxels exactly
+    return openRawFile(gz);
 }
 
 NrrdLayers readNrrdLayers(const fs::path& path) {

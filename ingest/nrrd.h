@@ -20,8 +20,8 @@ enum class NrrdEncoding { Raw, Gzip };
 /// double are rounded to float). Throws InputError naming the file and field on bad input.
 AnyVolume readNrrd(const std::filesystem::path& path);
 
-/// The same file read slab by slab: raw data is read a slab at a time, in place; gzip data cannot
-/// be read from the middle, so it is decoded whole when the reader opens. Throws as readNrrd.
+/// The same file read slab by slab: raw data is read a slab at a time, in place; gzip data is
+/// inflated as the slabs are read in order. Throws as readNrrd.
 std::unique_ptr<SlabReader> openNrrd(const std::filesystem::path& path);
 
 /// A NRRD file's scalar layers and its key/value pairs ("key:=value" lines, in file order).

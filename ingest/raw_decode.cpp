@@ -318,9 +318,54 @@ private:
     Geometry mGeometry;
 };
 
+class CompressedFileReader final : public SlabReader {
+public:
+    explicit CompressedFileReader(const RawFileData& d)
+        : mData(d),
+          mType(decodedVoxelType(d.layout, d.what)),
+          mGeometry(checkedGeometry(d.geometry, d.what)) {
+        rawByteCount(d.layout, d.what);  // the layout's checks
+    }
+    VoxelType type() const override { return mType; }
+    const Dims& dims() const override { return mData.layout.dims; }
+    Geometry geometry() const override { return mGeometry; }
+    void read(int64_t z0, AnyVolume& slab, Progress& progress, bool) override {
+        const Dims& d = dims();
+        const Dims& s = dimsOf(slab);
+        if (voxelTypeOf(slab) != mType || s[0] != d[0] || s[1] != d[1] || z0 < 0 ||
+            z0 + s[2] > d[2])
+            throw UsageError("a slab of " + formatDims(s) + " at z = " + std::to_string(z0) +
+                             " does not fit " + mData.what + " (" + formatDims(d) + ")");
+        const uint64_t sliceBytes = uint64_t(d[0] * d[1]) * uint64_t(mData.layout.channels) *
+                                    sampleBytes(mData.layout.type);
+        if (!mStream || z0 < mNext) {
+            mStream = std::make_unique<InflateFile>(mData.path, uint64_t(std::max<int64_t>(0, mData.offset)),
+                                                    mData.what);
+            mStream->skip(mData.skip);
+            mNext = 0;
+        }
+        mStream->skip(uint64_t(z0 - mNext) * sliceBytes);
+        RawLayout slabLayout = mData.layout;
+        slabLayout.dims = s;
+        decodeInto([&](uint8_t* dst, size_t n) { mStream->read(dst, n); }, slabLayout, slab, z0,
+                   mData.what);
+        mNext = z0 + s[2];
+        if (mNext == d[2] && mData.extra == ExtraBytes::Reject) mStream->expectEnd();
+        progress.advance(s[2]);
+    }
+
+private:
+    RawFileData mData;
+    VoxelType mType;
+    Geometry mGeometry;
+    std::unique_ptr<InflateFile> mStream;
+    int64_t mNext = 0;  // the slice the stream is at
+};
+
 }  // namespace
 
 AnyVolume readRawFile(const RawFileData& d) {
+    if (d.compressed) return readWhole(*openRawFile(d), d.what, Progress::none(), false);
     const uint64_t start = dataStart(d);
     const Geometry g = checkedGeometry(d.geometry, d.what);
     std::ifstream f = openFile(d.path);
@@ -330,6 +375,7 @@ AnyVolume readRawFile(const RawFileData& d) {
 }
 
 std::unique_ptr<SlabReader> openRawFile(const RawFileData& d) {
+    if (d.compressed) return std::make_unique<CompressedFileReader>(d);
     return std::make_unique<RawFileReader>(d);
 }
 

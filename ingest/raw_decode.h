@@ -89,6 +89,10 @@ struct RawFileData {
     int64_t offset = 0;  ///< where voxel 0 starts; -1: the file's last rawByteCount bytes (NRRD
                          ///< byte skip -1, MetaImage HeaderSize -1)
     ExtraBytes extra = ExtraBytes::Allow;  ///< bytes after the data
+    /// A zlib or gzip stream from `offset` to the end of the file, whose inflated bytes hold
+    /// `skip` bytes (a header inside the stream, as in .nii.gz) before voxel 0.
+    bool compressed = false;
+    uint64_t skip = 0;
     RawLayout layout;
     Geometry geometry;
     std::string what;  ///< names the file in messages
@@ -96,7 +100,10 @@ struct RawFileData {
 /// Like decodeRaw, for the data of `d`. Reads in chunks, so memory is the volume plus a few MiB.
 AnyVolume readRawFile(const RawFileData& d);
 /// The same data read slab by slab: the sizes and the geometry are checked when it opens, and
-/// each slab reads only its own bytes (memory: the slab plus a few MiB).
+/// each slab reads only its own bytes (memory: the slab plus a few MiB). Compressed data is
+/// inflated as the slabs are read in order (a slab before the last one read starts the stream
+/// again); a stream that ends early, or runs on past the voxels where the format allows no extra
+/// bytes, fails the slab that meets it.
 std::unique_ptr<SlabReader> openRawFile(const RawFileData& d);
 /// Like decodeRaw, for a zlib or gzip stream that must inflate to exactly rawByteCount bytes.
 AnyVolume inflateRaw(const uint8_t* data, size_t bytes, const RawLayout& layout,

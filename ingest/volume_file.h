@@ -14,8 +14,8 @@ bool isVolumeFile(const std::filesystem::path& path);
 /// Reads a NRRD, MetaImage or NIfTI-1 file. Throws InputError for other extensions, naming the
 /// valid ones.
 AnyVolume readVolumeFile(const std::filesystem::path& path);
-/// The same file read slab by slab (uncompressed data in place; compressed data is decoded whole
-/// when the reader opens, since a zlib stream cannot be read from the middle).
+/// The same file read slab by slab (uncompressed data in place; compressed data inflated as the
+/// slabs are read in order).
 std::unique_ptr<SlabReader> openVolumeFile(const std::filesystem::path& path);
 
 }  // namespace cryoatlas::ingest

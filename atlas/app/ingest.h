@@ -2,11 +2,11 @@
 // JPEG in natural order), a volume file (NRRD, MetaImage, NIfTI-1) or Visible Human .raw slices
 // is read, optionally given its spacing and origin and down-sampled by block averaging, and stored
 // as a new source; or an existing source is down-sampled into a new one that records it as its
-// full-resolution source. It streams: slabs of slices are read, down-sampled and appended to the blob
-// in turn, so memory stays at about two slabs however large the source (the full-resolution
-// Visible Human's 39 GB included; compressed volume files are the exception: they are decoded
-// whole). The name and every header are checked first; the blob is adopted and the row written
-// only when every slice was read, so a failed ingest leaves the atlas as it was.
+// full-resolution source. It streams: slabs of slices are read, down-sampled and appended to the
+// blob in turn, so memory stays at about two slabs however large the source (the full-resolution
+// Visible Human's 39 GB included; compressed volume files are inflated as the slabs are read).
+// The name and every header are checked first; the blob is adopted and the row written only when
+// every slice was read, so a failed ingest leaves the atlas as it was.
 #pragma once
 
 #include <optional>

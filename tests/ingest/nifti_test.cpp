@@ -19,42 +19,6 @@ namespace {
 using test::TempDir;
 using test::writeFile;
 
-// The header fields these tests vary; the rest stay zero.
-struct Spec {
-    bool big = false;
-    std::array<int16_t, 8> dim = {3, 4, 3, 2, 1, 1, 1, 1};
-    int16_t datatype = 2;
-    std::array<float, 8> pixdim = {1, 1, 1, 1, 0, 0, 0, 0};
-    float voxOffset = 352;
-    float slope = 0, inter = 0;
-    uint8_t units = 2;  // mm
-    int16_t qformCode = 0, sformCode = 0;
-    std::array<float, 6> quatern = {0, 0, 0, 0, 0, 0};  // b c d, qoffset x y z
-    std::array<float, 12> srow = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
-    int32_t sizeofHdr = 348;
-    std::string magic = std::string("n+1\0", 4);
-};
-
-std::string niftiHeader(const Spec& s) {
-    std::string h(size_t(std::max(s.voxOffset, 348.0f)), '\0');
-    auto* p = reinterpret_cast<uint8_t*>(h.data());
-    auto put = [&](size_t off, auto v) { storeValue(p + off, v, s.big); };
-    put(0, s.sizeofHdr);
-    for (size_t i = 0; i < 8; ++i) put(40 + 2 * i, s.dim[i]);
-    put(70, s.datatype);
-    for (size_t i = 0; i < 8; ++i) put(76 + 4 * i, s.pixdim[i]);
-    put(108, s.voxOffset);
-    put(112, s.slope);
-    put(116, s.inter);
-    p[123] = s.units;
-    put(252, s.qformCode);
-    put(254, s.sformCode);
-    for (size_t i = 0; i < 6; ++i) put(256 + 4 * i, s.quatern[i]);
-    for (size_t i = 0; i < 12; ++i) put(280 + 4 * i, s.srow[i]);
-    std::memcpy(p + 344, s.magic.data(), 4);
-    return h;
-}
-
 template <typename V>
 void expectFloat(const AnyVolume& any, const std::vector<V>& expected) {
     expectTyped(any, std::vector<float>(expected.begin(), expected.end()));
@@ -64,7 +28,7 @@ TEST(Nifti, ReadsEveryDatatypeInBothByteOrders) {
     TempDir dir;
     const auto p = dir / "v.nii";
     for (bool big : {false, true}) {
-        Spec s;
+        NiftiSpec s;
         s.big = big;
         auto read = [&](int16_t datatype, const std::string& data) {
             s.datatype = datatype;
@@ -98,7 +62,7 @@ TEST(Nifti, ReadsEveryDatatypeInBothByteOrders) {
 
 TEST(Nifti, HeaderBuilderWritesRealByteOrders) {
     // sizeof_hdr = 348 = 0x15c, so the helper's headers match real files of either byte order.
-    Spec s;
+    NiftiSpec s;
     EXPECT_EQ(niftiHeader(s).substr(0, 4), std::string("\x5c\x01\x00\x00", 4));
     s.big = true;
     EXPECT_EQ(niftiHeader(s).substr(0, 4), std::string("\x00\x00\x01\x5c", 4));
@@ -113,7 +77,7 @@ TEST(Nifti, HeaderBuilderWritesRealByteOrders) {
 TEST(Nifti, ReadsGzippedFiles) {
     TempDir dir;
     for (bool big : {false, true}) {
-        Spec s;
+        NiftiSpec s;
         s.big = big;
         s.datatype = 4;
         const auto s16 = ramp<int16_t>(24, -7, 300);
@@ -125,7 +89,7 @@ TEST(Nifti, ReadsGzippedFiles) {
 TEST(Nifti, AppliesSlopeAndIntercept) {
     TempDir dir;
     const auto u8 = ramp<uint8_t>(24, 0, 10);
-    Spec s;
+    NiftiSpec s;
     s.slope = 0.5f;
     s.inter = -10.0f;
     writeFile(dir / "a.nii", niftiHeader(s) + pack(u8, false));
@@ -146,7 +110,7 @@ TEST(Nifti, AppliesSlopeAndIntercept) {
 
 TEST(Nifti, GeometryFromSformWinsOverQform) {
     TempDir dir;
-    Spec s;
+    NiftiSpec s;
     s.sformCode = 2;
     s.qformCode = 1;
     s.quatern = {0, 0, 1, 99, 99, 99};
@@ -162,7 +126,7 @@ TEST(Nifti, GeometryFromSformWinsOverQform) {
 
 TEST(Nifti, GeometryFromQuaternionWithQfac) {
     TempDir dir;
-    Spec s;
+    NiftiSpec s;
     s.qformCode = 1;
     const float h = float(std::sqrt(0.5));  // 90 degrees about z: a = d = sqrt(1/2)
     s.quatern = {0, 0, h, 1, 2, 3};
@@ -179,7 +143,7 @@ TEST(Nifti, GeometryFromQuaternionWithQfac) {
 
 TEST(Nifti, GeometryFromPixdimAloneAndUnits) {
     TempDir dir;
-    Spec s;
+    NiftiSpec s;
     s.pixdim = {1, 0.33f, 0.33f, 1, 0, 0, 0, 0};
     writeFile(dir / "a.nii", niftiHeader(s) + std::string(24, '\1'));
     Geometry g = geometryOf(readNifti(dir / "a.nii"));
@@ -198,7 +162,7 @@ TEST(Nifti, GeometryFromPixdimAloneAndUnits) {
 
 TEST(Nifti, AcceptsTwoDimensionsAndASingletonFourth) {
     TempDir dir;
-    Spec s;
+    NiftiSpec s;
     s.dim = {2, 4, 3, 0, 0, 0, 0, 0};
     s.pixdim = {1, 0.5f, 0.5f, 0, 0, 0, 0, 0};
     writeFile(dir / "a.nii", niftiHeader(s) + std::string(12, '\2'));
@@ -225,8 +189,8 @@ TEST(Nifti, RefusesBadInputWithClearErrors) {
     TempDir dir;
     const auto p = dir / "bad.nii";
     const std::string data(24, '\3');
-    auto write = [&](const Spec& s, const std::string& d) { writeFile(p, niftiHeader(s) + d); };
-    Spec s;
+    auto write = [&](const NiftiSpec& s, const std::string& d) { writeFile(p, niftiHeader(s) + d); };
+    NiftiSpec s;
     write(s, data.substr(0, 23));
     expectInputError(p, "23 bytes");
     write(s, data.substr(0, 23));
@@ -234,10 +198,10 @@ TEST(Nifti, RefusesBadInputWithClearErrors) {
     s.datatype = 16;
     write(s, data);  // 24 bytes where 24 floats (96 bytes) are needed
     expectInputError(p, "96 bytes");
-    writeFile(p, niftiHeader(Spec{}).substr(0, 300));
+    writeFile(p, niftiHeader(NiftiSpec{}).substr(0, 300));
     expectInputError(p, "header");
     {
-        Spec t;
+        NiftiSpec t;
         t.sizeofHdr = 1234;
         write(t, data);
         expectInputError(p, "348");
@@ -246,7 +210,7 @@ TEST(Nifti, RefusesBadInputWithClearErrors) {
         expectInputError(p, "NIfTI-2");
     }
     {
-        Spec t;
+        NiftiSpec t;
         t.magic = std::string("ni1\0", 4);
         write(t, data);
         expectInputError(p, ".hdr/.img");
@@ -255,13 +219,13 @@ TEST(Nifti, RefusesBadInputWithClearErrors) {
         expectInputError(p, "magic");
     }
     for (int16_t dt : {0, 1, 32, 1536, 1792, 2304}) {
-        Spec t;
+        NiftiSpec t;
         t.datatype = dt;
         write(t, data);
         expectInputError(p, "valid:");
     }
     {
-        Spec t;
+        NiftiSpec t;
         t.pixdim[2] = std::nanf("");
         write(t, data);
         expectInputError(p, "pixdim[2]");
@@ -273,7 +237,7 @@ TEST(Nifti, RefusesBadInputWithClearErrors) {
         expectInputError(p, "pixdim[2]");
     }
     {
-        Spec t;
+        NiftiSpec t;
         t.sformCode = 1;
         t.srow[3] = INFINITY;
         write(t, data);
@@ -283,13 +247,13 @@ TEST(Nifti, RefusesBadInputWithClearErrors) {
         expectInputError(p);
     }
     {
-        Spec t;
+        NiftiSpec t;
         t.slope = 3e38f;  // 3 * 3e38 overflows float
         write(t, data);
         expectInputError(p, "NaN or infinite");
     }
     {
-        Spec t;
+        NiftiSpec t;
         t.voxOffset = 100;
         write(t, data);
         expectInputError(p, "vox_offset");
@@ -302,18 +266,18 @@ TEST(Nifti, RefusesBadInputWithClearErrors) {
                      std::array<int16_t, 8>{1, 24, 1, 1, 1, 1, 1, 1},
                      std::array<int16_t, 8>{4, 4, 3, 1, 2, 1, 1, 1},
                      std::array<int16_t, 8>{9, 4, 3, 2, 1, 1, 1, 1}}) {
-        Spec t;
+        NiftiSpec t;
         t.dim = dim;
         write(t, data + data);
         expectInputError(p, "dim[");
     }
     {
-        Spec t;
+        NiftiSpec t;
         t.datatype = 16;
         write(t, pack(std::vector<float>(24, std::nanf("")), false));
         expectInputError(p, "NaN");
     }
-    std::string gz = gzip(niftiHeader(Spec{}) + data);
+    std::string gz = gzip(niftiHeader(NiftiSpec{}) + data);
     writeFile(dir / "t.nii.gz", gz.substr(0, gz.size() - 10));
     expectInputError(dir / "t.nii.gz", "truncated");
     for (size_t i = 30; i < 40; ++i) gz[i] = char(gz[i] ^ 0x55);

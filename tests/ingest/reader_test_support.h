@@ -1,11 +1,13 @@
 // Helpers for the volume reader tests: voxel values packed in either byte order, gzip, value
-// ramps and typed comparisons, so that tests can write NRRD, MetaImage and NIfTI files byte by
-// byte and check what comes back.
+// ramps, typed comparisons and NIfTI-1 headers, so that tests can write NRRD, MetaImage and
+// NIfTI files byte by byte and check what comes back.
 #pragma once
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -41,6 +43,42 @@ inline void expectTyped(const AnyVolume& any, const std::vector<T>& expected) {
     const auto& v = std::get<Volume<T>>(any);
     ASSERT_EQ(size_t(v.size()), expected.size());
     EXPECT_TRUE(std::equal(expected.begin(), expected.end(), v.data()));
+}
+
+// The NIfTI-1 header fields the tests vary; the rest stay zero.
+struct NiftiSpec {
+    bool big = false;
+    std::array<int16_t, 8> dim = {3, 4, 3, 2, 1, 1, 1, 1};
+    int16_t datatype = 2;
+    std::array<float, 8> pixdim = {1, 1, 1, 1, 0, 0, 0, 0};
+    float voxOffset = 352;
+    float slope = 0, inter = 0;
+    uint8_t units = 2;  // mm
+    int16_t qformCode = 0, sformCode = 0;
+    std::array<float, 6> quatern = {0, 0, 0, 0, 0, 0};  // b c d, qoffset x y z
+    std::array<float, 12> srow = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+    int32_t sizeofHdr = 348;
+    std::string magic = std::string("n+1\0", 4);
+};
+
+inline std::string niftiHeader(const NiftiSpec& s) {
+    std::string h(size_t(std::max(s.voxOffset, 348.0f)), '\0');
+    auto* p = reinterpret_cast<uint8_t*>(h.data());
+    auto put = [&](size_t off, auto v) { storeValue(p + off, v, s.big); };
+    put(0, s.sizeofHdr);
+    for (size_t i = 0; i < 8; ++i) put(40 + 2 * i, s.dim[i]);
+    put(70, s.datatype);
+    for (size_t i = 0; i < 8; ++i) put(76 + 4 * i, s.pixdim[i]);
+    put(108, s.voxOffset);
+    put(112, s.slope);
+    put(116, s.inter);
+    p[123] = s.units;
+    put(252, s.qformCode);
+    put(254, s.sformCode);
+    for (size_t i = 0; i < 6; ++i) put(256 + 4 * i, s.quatern[i]);
+    for (size_t i = 0; i < 12; ++i) put(280 + 4 * i, s.srow[i]);
+    std::memcpy(p + 344, s.magic.data(), 4);
+    return h;
 }
 
 }  // namespace cryoatlas::ingest

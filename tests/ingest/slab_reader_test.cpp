@@ -1,6 +1,6 @@
 // Reading by slabs: every reader (slice stacks of each pixel type, Visible Human .raw slices,
-// NRRD raw attached and detached, big-endian and converted types, NIfTI, MetaImage, gzip data
-// decoded whole) gives, slab after slab, exactly what the whole-volume read gives, for slabs of
+// NRRD raw attached and detached, big-endian and converted types, NIfTI, MetaImage, and gzip and
+// zlib data inflated as the slabs are read, truncated or too long streams refused) gives, slab after slab, exactly what the whole-volume read gives, for slabs of
 // 1, 2 and 7 slices (thinner than, and not dividing, the volume); NaN is reported at its z in the
 // whole volume; and the streaming NRRD writer writes writeNrrd's bytes and hashes them as
 // hashFile and hashVolume do.
@@ -155,12 +155,55 @@ TEST(SlabReader, VolumeFilesBySlabsAsWholeReads) {
     writeFile(dir / "m.mhd",
               "ObjectType = Image\nNDims = 3\nDimSize = 3 3 7\nElementType = MET_UCHAR\n"
               "ElementSpacing = 1 2 3\nElementDataFile = m.raw\n");
-    for (const char* name : {"u16.nrrd", "f32.nrrd", "rgb.nrrd", "s16.nhdr", "m.mhd"}) {
+    // Compressed, inflated as the slabs are read: a .nii.gz with a scale, a MetaImage with LOCAL
+    // zlib data, and a gzip NRRD of two concatenated members (as `cat a.gz b.gz` makes).
+    NiftiSpec nii;
+    nii.dim = {3, 5, 4, 9, 1, 1, 1, 1};
+    nii.datatype = 4;  // int16
+    nii.slope = 0.5f;
+    nii.inter = -3.0f;
+    const std::vector<int16_t> n16 = ramp<int16_t>(5 * 4 * 9, -90, 3);
+    writeFile(dir / "n.nii.gz", gzip(niftiHeader(nii) + pack(n16, false)));
+    const std::string m8 = pack(ramp<uint8_t>(4 * 3 * 10, 7, 1), false);
+    writeFile(dir / "z.mha",
+              "ObjectType = Image\nNDims = 3\nDimSize = 4 3 10\nElementType = MET_UCHAR\n"
+              "CompressedData = True\nElementDataFile = LOCAL\n" + gzip(m8));
+    const std::string u16half = pack(ramp<uint16_t>(3 * 2 * 11, 100, 9), false);
+    writeFile(dir / "two.nrrd",
+              "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 3 2 11\nendian: little\n"
+              "encoding: gzip\n\n" + gzip(u16half.substr(0, 50)) + gzip(u16half.substr(50)));
+    for (const char* name : {"u16.nrrd", "f32.nrrd", "rgb.nrrd", "s16.nhdr", "m.mhd", "n.nii.gz",
+                             "z.mha", "two.nrrd"}) {
         SCOPED_TRACE(name);
         auto reader = openVolumeFile(dir / name);
         expectSlabsEqualWhole(*reader, readVolumeFile(dir / name));
     }
     EXPECT_EQ(voxelTypeOf(readVolumeFile(dir / "s16.nhdr")), VoxelType::Float32);
+
+    // A compressed stream that ends early, or runs on past the voxels, fails the slab that meets
+    // it, naming the file; reading a slab again starts the stream over.
+    const std::string full = gzip(u16half);
+    writeFile(dir / "cut.nrrd",
+              "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 3 2 11\nendian: little\n"
+              "encoding: gzip\n\n" + full.substr(0, full.size() - 12));
+    writeFile(dir / "long.nrrd",
+              "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 3 2 10\nendian: little\n"
+              "encoding: gzip\n\n" + full);
+    for (const char* name : {"cut.nrrd", "long.nrrd"}) {
+        SCOPED_TRACE(name);
+        auto reader = openVolumeFile(dir / name);
+        AnyVolume slab = makeVolume(reader->type(), {3, 2, 5});
+        reader->read(0, slab, Progress::none(), true);
+        reader->read(0, slab, Progress::none(), true);  // again, from the start
+        AnyVolume rest = makeVolume(reader->type(), {3, 2, reader->dims()[2] - 5});
+        try {
+            reader->read(5, rest, Progress::none(), true);
+            ADD_FAILURE() << "no error";
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+        }
+        EXPECT_THROW(readVolumeFile(dir / name), InputError);  // as the whole read
+    }
 }
 
 TEST(SlabReader, NotANumberIsReportedAtItsSliceInTheWholeVolume) {
