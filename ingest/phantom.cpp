@@ -576,11 +576,8 @@ const Dims& PhantomColourReader::dims() const { return mModel->options.size; }
 Geometry PhantomColourReader::geometry() const { return mModel->geometry; }
 
 void PhantomColourReader::read(int64_t z0, AnyVolume& slab, Progress& progress, bool threaded) {
-    auto* rgb = std::get_if<Volume<Rgb8>>(&slab);
-    const Dims& d = dims();
-    if (!rgb || rgb->dim(0) != d[0] || rgb->dim(1) != d[1] || z0 < 0 || z0 + rgb->dim(2) > d[2])
-        throw UsageError("a slab of " + formatDims(dimsOf(slab)) + " at z = " +
-                         std::to_string(z0) + " does not fit the phantom of " + formatDims(d));
+    requireSlabFits(*this, z0, slab, "the phantom");
+    auto* rgb = &std::get<Volume<Rgb8>>(slab);
     Volume<uint8_t> labels = Volume<uint8_t>::uninitialised(rgb->dims());
     mModel->paint(z0, z0 + rgb->dim(2), rgb->data(), labels.data(), Progress::none(), threaded);
     if (mLabels) mLabels(z0, labels);

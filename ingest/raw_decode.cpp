@@ -283,81 +283,74 @@ uint64_t dataStart(const RawFileData& d) {
     return start;
 }
 
-class RawFileReader final : public SlabReader {
+// What both raw readers share: the layout's checks on opening, and a slab's layout and bytes.
+class RawReaderBase : public SlabReader {
 public:
-    explicit RawFileReader(const RawFileData& d)
-        : mData(d),
-          mType(decodedVoxelType(d.layout, d.what)),
-          mStart(dataStart(d)),
-          mGeometry(checkedGeometry(d.geometry, d.what)) {}
-    VoxelType type() const override { return mType; }
-    const Dims& dims() const override { return mData.layout.dims; }
-    Geometry geometry() const override { return mGeometry; }
-    void read(int64_t z0, AnyVolume& slab, Progress& progress, bool) override {
-        const Dims& d = dims();
-        const Dims& s = dimsOf(slab);
-        if (voxelTypeOf(slab) != mType || s[0] != d[0] || s[1] != d[1] || z0 < 0 ||
-            z0 + s[2] > d[2])
-            throw UsageError("a slab of " + formatDims(s) + " at z = " + std::to_string(z0) +
-                             " does not fit " + mData.what + " (" + formatDims(d) + ")");
-        RawLayout slabLayout = mData.layout;
-        slabLayout.dims = s;
-        const uint64_t sliceBytes = uint64_t(d[0] * d[1]) * uint64_t(mData.layout.channels) *
-                                    sampleBytes(mData.layout.type);
-        std::ifstream f = openFile(mData.path);
-        f.seekg(std::streamoff(mStart + uint64_t(z0) * sliceBytes));
-        decodeInto([&](uint8_t* dst, size_t n) { readExactly(f, dst, n, mData.path); },
-                   slabLayout, slab, z0, mData.what);
-        progress.advance(s[2]);
-    }
-
-private:
-    RawFileData mData;
-    VoxelType mType;
-    uint64_t mStart;
-    Geometry mGeometry;
-};
-
-class CompressedFileReader final : public SlabReader {
-public:
-    explicit CompressedFileReader(const RawFileData& d)
+    explicit RawReaderBase(const RawFileData& d)
         : mData(d),
           mType(decodedVoxelType(d.layout, d.what)),
           mGeometry(checkedGeometry(d.geometry, d.what)) {
-        rawByteCount(d.layout, d.what);  // the layout's checks
+        rawByteCount(d.layout, d.what);
     }
     VoxelType type() const override { return mType; }
     const Dims& dims() const override { return mData.layout.dims; }
     Geometry geometry() const override { return mGeometry; }
-    void read(int64_t z0, AnyVolume& slab, Progress& progress, bool) override {
+
+protected:
+    // Checks the slab and returns its layout.
+    RawLayout slabLayout(int64_t z0, const AnyVolume& slab) const {
+        requireSlabFits(*this, z0, slab, mData.what);
+        RawLayout l = mData.layout;
+        l.dims = dimsOf(slab);
+        return l;
+    }
+    uint64_t sliceBytes() const {
         const Dims& d = dims();
-        const Dims& s = dimsOf(slab);
-        if (voxelTypeOf(slab) != mType || s[0] != d[0] || s[1] != d[1] || z0 < 0 ||
-            z0 + s[2] > d[2])
-            throw UsageError("a slab of " + formatDims(s) + " at z = " + std::to_string(z0) +
-                             " does not fit " + mData.what + " (" + formatDims(d) + ")");
-        const uint64_t sliceBytes = uint64_t(d[0] * d[1]) * uint64_t(mData.layout.channels) *
-                                    sampleBytes(mData.layout.type);
-        if (!mStream || z0 < mNext) {
-            mStream = std::make_unique<InflateFile>(mData.path, uint64_t(std::max<int64_t>(0, mData.offset)),
-                                                    mData.what);
-            mStream->skip(mData.skip);
-            mNext = 0;
-        }
-        mStream->skip(uint64_t(z0 - mNext) * sliceBytes);
-        RawLayout slabLayout = mData.layout;
-        slabLayout.dims = s;
-        decodeInto([&](uint8_t* dst, size_t n) { mStream->read(dst, n); }, slabLayout, slab, z0,
-                   mData.what);
-        mNext = z0 + s[2];
-        if (mNext == d[2] && mData.extra == ExtraBytes::Reject) mStream->expectEnd();
-        progress.advance(s[2]);
+        return uint64_t(d[0] * d[1]) * uint64_t(mData.layout.channels) *
+               sampleBytes(mData.layout.type);
     }
 
-private:
     RawFileData mData;
     VoxelType mType;
     Geometry mGeometry;
+};
+
+class RawFileReader final : public RawReaderBase {
+public:
+    explicit RawFileReader(const RawFileData& d) : RawReaderBase(d), mStart(dataStart(d)) {}
+    void read(int64_t z0, AnyVolume& slab, Progress& progress, bool) override {
+        const RawLayout layout = slabLayout(z0, slab);
+        std::ifstream f = openFile(mData.path);
+        f.seekg(std::streamoff(mStart + uint64_t(z0) * sliceBytes()));
+        decodeInto([&](uint8_t* dst, size_t n) { readExactly(f, dst, n, mData.path); }, layout,
+                   slab, z0, mData.what);
+        progress.advance(layout.dims[2]);
+    }
+
+private:
+    uint64_t mStart;
+};
+
+class CompressedFileReader final : public RawReaderBase {
+public:
+    using RawReaderBase::RawReaderBase;
+    void read(int64_t z0, AnyVolume& slab, Progress& progress, bool) override {
+        const RawLayout layout = slabLayout(z0, slab);
+        if (!mStream || z0 < mNext) {
+            mStream = std::make_unique<InflateFile>(
+                mData.path, uint64_t(std::max<int64_t>(0, mData.offset)), mData.what);
+            mStream->skip(mData.skip);
+            mNext = 0;
+        }
+        mStream->skip(uint64_t(z0 - mNext) * sliceBytes());
+        decodeInto([&](uint8_t* dst, size_t n) { mStream->read(dst, n); }, layout, slab, z0,
+                   mData.what);
+        mNext = z0 + layout.dims[2];
+        if (mNext == dims()[2] && mData.extra == ExtraBytes::Reject) mStream->expectEnd();
+        progress.advance(layout.dims[2]);
+    }
+
+private:
     std::unique_ptr<InflateFile> mStream;
     int64_t mNext = 0;  // the slice the stream is at
 };

@@ -6,6 +6,18 @@
 
 namespace cryoatlas::ingest {
 
+void requireSlabFits(const SlabReader& reader, int64_t z0, const AnyVolume& slab,
+                     const std::string& what) {
+    const Dims& d = reader.dims();
+    const Dims& s = dimsOf(slab);
+    if (voxelTypeOf(slab) != reader.type() || s[0] != d[0] || s[1] != d[1] || z0 < 0 ||
+        z0 + s[2] > d[2])
+        throw UsageError("a slab of " + formatDims(s) + " " +
+                         std::string(voxelTypeName(voxelTypeOf(slab))) + " at z = " +
+                         std::to_string(z0) + " does not fit " + what + " (" + formatDims(d) +
+                         " " + std::string(voxelTypeName(reader.type())) + ")");
+}
+
 namespace {
 
 class MemoryReader final : public SlabReader {
@@ -16,12 +28,9 @@ public:
     const Dims& dims() const override { return dimsOf(mVolume); }
     Geometry geometry() const override { return geometryOf(mVolume); }
     void read(int64_t z0, AnyVolume& slab, Progress& progress, bool) override {
+        requireSlabFits(*this, z0, slab, "the volume in memory");
         const Dims& d = dims();
         const Dims& s = dimsOf(slab);
-        if (voxelTypeOf(slab) != type() || s[0] != d[0] || s[1] != d[1] || z0 < 0 ||
-            z0 + s[2] > d[2])
-            throw UsageError("a slab of " + formatDims(s) + " at z = " + std::to_string(z0) +
-                             " does not fit the volume of " + formatDims(d));
         const size_t sliceBytes = size_t(d[0] * d[1]) * voxelBytes(type());
         std::memcpy(bytesOf(slab), bytesOf(mVolume) + size_t(z0) * sliceBytes,
                     size_t(s[2]) * sliceBytes);

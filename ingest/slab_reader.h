@@ -27,6 +27,11 @@ public:
     virtual void read(int64_t z0, AnyVolume& slab, Progress& progress, bool threaded) = 0;
 };
 
+/// UsageError unless `slab` is of the reader's type and x, y size and fits at z0 in its volume
+/// (`what` names the volume): the check each reader's read() makes first.
+void requireSlabFits(const SlabReader& reader, int64_t z0, const AnyVolume& slab,
+                     const std::string& what);
+
 /// A reader over a volume already in memory (not owned; must outlive the reader), so that
 /// in-memory volumes take the same route into the atlas as files do.
 std::unique_ptr<SlabReader> memoryReader(const AnyVolume& volume);

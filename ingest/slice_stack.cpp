@@ -150,11 +150,8 @@ public:
     const Dims& dims() const override { return mDims; }
 
     void read(int64_t z0, AnyVolume& slab, Progress& progress, bool threaded) override {
+        requireSlabFits(*this, z0, slab, "the slice stack");
         const Dims& sd = dimsOf(slab);
-        if (voxelTypeOf(slab) != mType || sd[0] != mDims[0] || sd[1] != mDims[1] || z0 < 0 ||
-            z0 + sd[2] > mDims[2])
-            throw UsageError("a slab of " + formatDims(sd) + " at z = " + std::to_string(z0) +
-                             " does not fit the slice stack of " + formatDims(mDims));
         const int64_t pixels = mDims[0] * mDims[1];
         std::visit([&](auto& vol) {
             using T = typename std::decay_t<decltype(vol)>::value_type;

@@ -36,12 +36,8 @@ VhRawReader::VhRawReader(std::vector<fs::path> files, const VhRawLayout& layout)
 }
 
 void VhRawReader::read(int64_t z0, AnyVolume& slab, Progress& progress, bool threaded) {
-    auto* vol = std::get_if<Volume<Rgb8>>(&slab);
-    if (!vol || vol->dim(0) != mDims[0] || vol->dim(1) != mDims[1] || z0 < 0 ||
-        z0 + vol->dim(2) > mDims[2])
-        throw UsageError("a slab of " + formatDims(dimsOf(slab)) + " at z = " +
-                         std::to_string(z0) + " does not fit the Visible Human slices of " +
-                         formatDims(mDims));
+    requireSlabFits(*this, z0, slab, "the Visible Human slices");
+    auto* vol = &std::get<Volume<Rgb8>>(slab);
     const int64_t pixels = mDims[0] * mDims[1];
     parallelFor(
         0, vol->dim(2), 1,
