@@ -23,7 +23,6 @@ namespace {
 class MemoryReader final : public SlabReader {
 public:
     explicit MemoryReader(const AnyVolume& volume) : mVolume(volume) {}
-    explicit MemoryReader(AnyVolume&& volume) : mOwned(std::move(volume)), mVolume(mOwned) {}
     VoxelType type() const override { return voxelTypeOf(mVolume); }
     const Dims& dims() const override { return dimsOf(mVolume); }
     Geometry geometry() const override { return geometryOf(mVolume); }
@@ -38,7 +37,6 @@ public:
     }
 
 private:
-    AnyVolume mOwned;
     const AnyVolume& mVolume;
 };
 
@@ -46,10 +44,6 @@ private:
 
 std::unique_ptr<SlabReader> memoryReader(const AnyVolume& volume) {
     return std::make_unique<MemoryReader>(volume);
-}
-
-std::unique_ptr<SlabReader> memoryReader(AnyVolume&& volume) {
-    return std::make_unique<MemoryReader>(std::move(volume));
 }
 
 AnyVolume readWhole(SlabReader& reader, const std::string& label, Progress& progress,

@@ -35,8 +35,7 @@ void requireSlabFits(const SlabReader& reader, int64_t z0, const AnyVolume& slab
 /// A reader over a volume already in memory (not owned; must outlive the reader), so that
 /// in-memory volumes take the same route into the atlas as files do.
 std::unique_ptr<SlabReader> memoryReader(const AnyVolume& volume);
-/// The same, owning the volume.
-std::unique_ptr<SlabReader> memoryReader(AnyVolume&& volume);
+std::unique_ptr<SlabReader> memoryReader(AnyVolume&& volume) = delete;  // would dangle
 
 /// The whole volume, with the reader's geometry, read as one slab ("reading <label>" progress
 /// stage in slices).
