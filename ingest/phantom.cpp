@@ -578,9 +578,11 @@ Geometry PhantomColourReader::geometry() const { return mModel->geometry; }
 void PhantomColourReader::read(int64_t z0, AnyVolume& slab, Progress& progress, bool threaded) {
     requireSlabFits(*this, z0, slab, "the phantom");
     auto* rgb = &std::get<Volume<Rgb8>>(slab);
-    Volume<uint8_t> labels = Volume<uint8_t>::uninitialised(rgb->dims());
-    mModel->paint(z0, z0 + rgb->dim(2), rgb->data(), labels.data(), Progress::none(), threaded);
-    if (mLabels) mLabels(z0, labels);
+    // Slabs are read one at a time: one label buffer serves them all.
+    if (mLabelBuffer.dims() != rgb->dims()) mLabelBuffer = Volume<uint8_t>::uninitialised(rgb->dims());
+    mModel->paint(z0, z0 + rgb->dim(2), rgb->data(), mLabelBuffer.data(), Progress::none(),
+                  threaded);
+    if (mLabels) mLabels(z0, mLabelBuffer);
     progress.advance(rgb->dim(2));
 }
 

@@ -61,6 +61,7 @@ struct PhantomColourModel;
 /// (and its labels to makePhantom's labels), so that a phantom of any size, the full-resolution
 /// Visible Human's 2048 x 1216 x 5189 included, goes straight into an atlas with bounded
 /// memory. `labels`, when given, receives each slab's labels (z0, then the slab) as it is made.
+/// Slabs are read one at a time (read() is not reentrant).
 /// Throws UsageError naming the option when an option is out of range.
 class PhantomColourReader final : public SlabReader {
 public:
@@ -75,6 +76,7 @@ public:
 private:
     std::unique_ptr<PhantomColourModel> mModel;
     LabelSink mLabels;
+    Volume<uint8_t> mLabelBuffer;
 };
 
 /// Writes dir/rgb/NNNN.png, dir/ct/NNNN.png (16-bit grey), dir/labels.nrrd, dir/phantom.json and

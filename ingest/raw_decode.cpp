@@ -358,7 +358,8 @@ private:
 }  // namespace
 
 AnyVolume readRawFile(const RawFileData& d) {
-    if (d.compressed) return readWhole(*openRawFile(d), d.what, Progress::none(), false);
+    if (d.compressed)
+        throw UsageError(d.what + ": readRawFile takes uncompressed data (openRawFile streams it)");
     const uint64_t start = dataStart(d);
     const Geometry g = checkedGeometry(d.geometry, d.what);
     std::ifstream f = openFile(d.path);

@@ -97,7 +97,9 @@ struct RawFileData {
     Geometry geometry;
     std::string what;  ///< names the file in messages
 };
-/// Like decodeRaw, for the data of `d`. Reads in chunks, so memory is the volume plus a few MiB.
+/// Like decodeRaw, for the uncompressed data of `d`. Reads in chunks, so memory is the volume
+/// plus a few MiB. (Whole reads of compressed data inflate in memory, where the compression
+/// ratio bounds what a hostile header may allocate: inflateRaw.)
 AnyVolume readRawFile(const RawFileData& d);
 /// The same data read slab by slab: the sizes and the geometry are checked when it opens, and
 /// each slab reads only its own bytes (memory: the slab plus a few MiB). Compressed data is

@@ -64,7 +64,12 @@ store::SourceRecord deriveSource(store::Atlas& atlas, const IngestRequest& o, co
 store::SourceRecord ingestSource(store::Atlas& atlas, const IngestRequest& o, const Execution& exec) {
     if (o.spacing && !(o.spacing->x > 0 && o.spacing->y > 0 && o.spacing->z > 0))
         throw UsageError("spacing must be three positive numbers in mm, e.g. 0.33,0.33,1", "spacing");
-    if (o.inputs.empty() && o.fromSource.empty()) throw UsageError("no inputs to ingest", "inputs");
+    if (o.inputs.empty() && o.fromSource.empty())
+        throw UsageError("no inputs to ingest: give slices or a volume file, or a source to "
+                         "down-sample",
+                         "inputs");
+    if (o.modality.empty() && o.fromSource.empty())
+        throw UsageError("a modality is needed (rgb, ct or mri)", "modality");
     // The name first, so that a taken one fails before minutes of reading.
     if (atlas.hasSource(o.name))
         throw ConflictError("source '" + o.name + "' already exists in atlas " +

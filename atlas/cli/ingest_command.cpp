@@ -42,10 +42,6 @@ void run(const IngestOptions& o, Context& ctx) {
     rq.inputs = o.inputs;
     rq.skip = o.skip;
     rq.fromSource = o.fromSource;
-    if (o.modality.empty() && o.fromSource.empty())
-        throw UsageError("--modality is required (rgb, ct or mri)");
-    if (o.inputs.empty() && o.fromSource.empty())
-        throw UsageError("give the inputs to ingest, or --from-source NAME");
     try {
         if (!o.spacing.empty()) rq.spacing = text::parseVec3(o.spacing, "--spacing");
         if (!o.origin.empty()) rq.origin = text::parseVec3(o.origin, "--origin");
