@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include "atlas/core/volume.h"
-#include "ingest/slab_reader.h"
+#include "atlas/core/slab_reader.h"
 
 namespace cryoatlas::ingest {
 

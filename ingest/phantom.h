@@ -23,7 +23,7 @@
 #include "atlas/core/volume.h"
 #include "ingest/phantom_shapes.h"
 #include "ingest/registration.h"
-#include "ingest/slab_reader.h"
+#include "atlas/core/slab_reader.h"
 
 namespace cryoatlas::ingest {
 

@@ -22,7 +22,7 @@
 #include <glm/glm.hpp>
 
 #include "atlas/core/volume.h"
-#include "ingest/slab_reader.h"
+#include "atlas/core/slab_reader.h"
 
 namespace cryoatlas::ingest {
 

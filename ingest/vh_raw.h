@@ -8,7 +8,7 @@
 
 #include "atlas/core/progress.h"
 #include "atlas/core/volume.h"
-#include "ingest/slab_reader.h"
+#include "atlas/core/slab_reader.h"
 
 namespace cryoatlas::ingest {
 

@@ -77,7 +77,7 @@ store::SourceRecord ingestSource(store::Atlas& atlas, const IngestRequest& o, co
                             "name");
     if (!o.fromSource.empty()) return deriveSource(atlas, o, exec);
     return exec.run([&] {
-        std::unique_ptr<ingest::SlabReader> reader;
+        std::unique_ptr<SlabReader> reader;
         ingest::VhRawReader* vhRaw = nullptr;
         nlohmann::json provenance;
         bool fileGeometry = false;

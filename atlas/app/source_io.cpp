@@ -14,7 +14,7 @@
 namespace cryoatlas::app {
 
 store::SourceRecord storeSource(store::Atlas& atlas, const std::string& name,
-                                const std::string& modality, ingest::SlabReader& reader,
+                                const std::string& modality, SlabReader& reader,
                                 const Geometry& geometry, const nlohmann::json& provenance,
                                 const SourceStream& stream, Progress& progress,
                                 const std::function<void(nlohmann::json&)>& completeProvenance) {
@@ -101,7 +101,7 @@ store::SourceRecord storeSource(store::Atlas& atlas, const std::string& name,
 store::SourceRecord storeSource(store::Atlas& atlas, const std::string& name,
                                 const std::string& modality, const AnyVolume& volume,
                                 const nlohmann::json& provenance) {
-    const auto reader = ingest::memoryReader(volume);
+    const auto reader = memoryReader(volume);
     return storeSource(atlas, name, modality, *reader, geometryOf(volume), provenance);
 }
 

@@ -14,7 +14,7 @@
 
 #include "atlas/core/volume.h"
 #include "ingest/downsample.h"
-#include "ingest/slab_reader.h"
+#include "atlas/core/slab_reader.h"
 #include "store/atlas.h"
 
 namespace cryoatlas::app {
@@ -33,7 +33,7 @@ struct SourceStream {
 /// is as it was. Throws UsageError/InputError/ConflictError/CancelledError.
 store::SourceRecord storeSource(
     store::Atlas& atlas, const std::string& name, const std::string& modality,
-    ingest::SlabReader& reader, const Geometry& geometry, const nlohmann::json& provenance,
+    SlabReader& reader, const Geometry& geometry, const nlohmann::json& provenance,
     const SourceStream& stream = {}, Progress& progress = Progress::none(),
     const std::function<void(nlohmann::json&)>& completeProvenance = {});
 /// The same for a volume in memory, with its own geometry.

@@ -12,6 +12,8 @@ cryoatlas_module(core
     mask_stats.cpp
     parallel.cpp
     progress.cpp
+    row_spool.cpp
+    slab_reader.cpp
     text.cpp
     uninitialised_allocator.cpp
     volume.cpp

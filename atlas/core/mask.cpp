@@ -61,9 +61,13 @@ Volume<uint8_t> Mask::toBytes() const {
     return v;
 }
 
+std::string maskHashHeader(const Dims& dims) {
+    return "cryoatlas-mask-v1 " + formatDims(dims) + "\n";
+}
+
 std::string hashMask(const Mask& mask) {
     Sha256 h;
-    h.update("cryoatlas-mask-v1 " + formatDims(mask.dims()) + "\n");
+    h.update(maskHashHeader(mask.dims()));
     // Words are stored little-endian on every platform this builds for (x86-64, aarch64).
     h.update(mask.words(), size_t(mask.wordCount()) * sizeof(uint64_t));
     return h.hex();

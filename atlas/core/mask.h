@@ -96,5 +96,7 @@ MaskDelta compareMasks(const Mask& before, const Mask& after);
 /// Content hash of a mask: SHA-256 over "cryoatlas-mask-v1 XxYxZ\n" and the bit words, row by
 /// row (padding bits are always zero); geometry is not hashed.
 std::string hashMask(const Mask& mask);
+/// What hashMask hashes before the words, for hashing a mask slab by slab.
+std::string maskHashHeader(const Dims& dims);
 
 }  // namespace cryoatlas

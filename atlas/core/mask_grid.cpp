@@ -101,6 +101,61 @@ std::string formatBox(const openvdb::CoordBBox& b) {
            std::to_string(b.min().z()) + ".." + std::to_string(b.max().z()) + "]";
 }
 
+enum : uint8_t { kEmpty = 0, kFull = 1, kPartial = 2 };
+
+// The 8^3 blocks of block row (ky, kz) of `mask` (blocks kx = 0 .. ceil(dims.x / 8) - 1 along x):
+// state[kx] empty, full or partial, and a leaf for each partial one, whose origin has
+// `zOffset` added to its z (the mask being rows of a larger volume).
+void blockRow(const Mask& mask, int64_t ky, int64_t kz, int64_t zOffset, uint8_t* state,
+              std::unique_ptr<Leaf>* leaves) {
+    const Dims& d = mask.dims();
+    const int64_t bx = ceilDiv(d[0], kLeafDim), y0 = ky * kLeafDim, z0 = kz * kLeafDim;
+    const uint64_t* rows[8][8];
+    for (int y = 0; y < 8; ++y)
+        for (int z = 0; z < 8; ++z)
+            rows[y][z] = (y0 + y < d[1] && z0 + z < d[2]) ? mask.row(y0 + y, z0 + z) : nullptr;
+    for (int64_t kx = 0; kx < bx; ++kx) {
+        const int64_t word = kx >> 3, shift = (kx & 7) * 8;
+        uint64_t p[8], any = 0, all = ~uint64_t(0);
+        for (int y = 0; y < 8; ++y) {
+            uint64_t v = 0;
+            for (int z = 0; z < 8; ++z)
+                if (rows[y][z]) v |= ((rows[y][z][word] >> shift) & 0xffu) << (8 * z);
+            p[y] = v;
+            any |= v;
+            all &= v;
+        }
+        state[kx] = kEmpty;
+        if (!any) continue;
+        // Bits past dims are zero in the mask, so a block that sticks out is never full.
+        if (all == ~uint64_t(0)) {
+            state[kx] = kFull;
+            continue;
+        }
+        rowsToLeafWords(p);
+        auto leaf = std::make_unique<Leaf>(
+            openvdb::Coord(int(kx * kLeafDim), int(y0), int(z0 + zOffset)), false);
+        for (int x = 0; x < 8; ++x) leaf->getValueMask().getWord<uint64_t>(x) = p[x];
+        leaves[kx] = std::move(leaf);
+        state[kx] = kPartial;
+    }
+}
+
+// A grid named "mask" with the geometry's transform, as gridFromMask makes it; UsageError when
+// a dimension exceeds OpenVDB's int32 coordinates.
+openvdb::MaskGrid::Ptr emptyMaskGrid(const Dims& d, const Geometry& geometry) {
+    initializeOpenVdb();
+    for (int a = 0; a < 3; ++a)
+        if (d[a] > int64_t(std::numeric_limits<int32_t>::max()) - Node2::DIM)
+            throw UsageError("mask dimensions " + formatDims(d) +
+                             " exceed OpenVDB's int32 coordinates");
+    auto grid = openvdb::MaskGrid::create(false);
+    grid->setName("mask");
+    grid->setGridClass(openvdb::GRID_UNKNOWN);
+    grid->setTransform(transformFromGeometry(geometry));
+    return grid;
+}
+
 }  // namespace
 
 void initializeOpenVdb() {
@@ -128,58 +183,19 @@ openvdb::math::Transform::Ptr transformFromGeometry(const Geometry& geometry) {
 }
 
 openvdb::MaskGrid::Ptr gridFromMask(const Mask& mask, bool threaded) {
-    initializeOpenVdb();
     const Dims& d = mask.dims();
-    for (int a = 0; a < 3; ++a)
-        if (d[a] > int64_t(std::numeric_limits<int32_t>::max()) - Node2::DIM)
-            throw UsageError("mask dimensions " + formatDims(d) +
-                             " exceed OpenVDB's int32 coordinates");
-    auto grid = openvdb::MaskGrid::create(false);
-    grid->setName("mask");
-    grid->setGridClass(openvdb::GRID_UNKNOWN);
-    grid->setTransform(transformFromGeometry(mask.geometry()));
+    auto grid = emptyMaskGrid(d, mask.geometry());
     if (mask.empty()) return grid;
 
     // 1. Blocks, in parallel over block rows (ky, kz): empty, full, or a leaf.
     const int64_t bx = ceilDiv(d[0], kLeafDim), by = ceilDiv(d[1], kLeafDim),
                   bz = ceilDiv(d[2], kLeafDim);
-    enum : uint8_t { kEmpty = 0, kFull = 1, kPartial = 2 };
     std::vector<uint8_t> state(size_t(bx * by * bz), kEmpty);
     std::vector<std::unique_ptr<Leaf>> leaves(state.size());
     parallelFor(
         0, by * bz, 8,
         [&](int64_t r) {
-            const int64_t ky = r % by, kz = r / by, y0 = ky * kLeafDim, z0 = kz * kLeafDim;
-            const uint64_t* rows[8][8];
-            for (int y = 0; y < 8; ++y)
-                for (int z = 0; z < 8; ++z)
-                    rows[y][z] =
-                        (y0 + y < d[1] && z0 + z < d[2]) ? mask.row(y0 + y, z0 + z) : nullptr;
-            for (int64_t kx = 0; kx < bx; ++kx) {
-                const int64_t word = kx >> 3, shift = (kx & 7) * 8;
-                uint64_t p[8], any = 0, all = ~uint64_t(0);
-                for (int y = 0; y < 8; ++y) {
-                    uint64_t v = 0;
-                    for (int z = 0; z < 8; ++z)
-                        if (rows[y][z]) v |= ((rows[y][z][word] >> shift) & 0xffu) << (8 * z);
-                    p[y] = v;
-                    any |= v;
-                    all &= v;
-                }
-                const size_t b = size_t(kx + bx * r);
-                if (!any) continue;
-                // Bits past dims are zero in the mask, so a block that sticks out is never full.
-                if (all == ~uint64_t(0)) {
-                    state[b] = kFull;
-                    continue;
-                }
-                rowsToLeafWords(p);
-                auto leaf = std::make_unique<Leaf>(
-                    openvdb::Coord(int(kx * kLeafDim), int(y0), int(z0)), false);
-                for (int x = 0; x < 8; ++x) leaf->getValueMask().getWord<uint64_t>(x) = p[x];
-                leaves[b] = std::move(leaf);
-                state[b] = kPartial;
-            }
+            blockRow(mask, r % by, r / by, 0, state.data() + bx * r, leaves.data() + bx * r);
         },
         threaded);
 
@@ -258,6 +274,65 @@ openvdb::MaskGrid::Ptr gridFromMask(const Mask& mask, bool threaded) {
                     root.addChild(node.release());
             }
     return grid;
+}
+
+MaskGridBuilder::MaskGridBuilder(const Dims& dims, const Geometry& geometry)
+    : mDims(dims), mGrid(emptyMaskGrid(dims, geometry)),
+      mPending({dims[0], dims[1], std::min<int64_t>(kLeafDim, dims[2])}) {}
+
+void MaskGridBuilder::add(const Mask& rows, int64_t z0, bool threaded) {
+    const Dims& r = rows.dims();
+    if (r[0] != mDims[0] || r[1] != mDims[1] || z0 != mPendingZ + mPendingRows ||
+        z0 + r[2] > mDims[2])
+        throw UsageError("mask rows of " + formatDims(r) + " at z = " + std::to_string(z0) +
+                         " do not follow row " + std::to_string(mPendingZ + mPendingRows) +
+                         " of a mask of " + formatDims(mDims));
+    const int64_t rowWords = mPending.wordsPerRow() * mDims[1];
+    for (int64_t z = 0; z < r[2];) {
+        const int64_t n = std::min(r[2] - z, kLeafDim - mPendingRows);
+        std::copy(rows.row(0, z), rows.row(0, z) + n * rowWords, mPending.row(0, mPendingRows));
+        mPendingRows += n;
+        z += n;
+        if (mPendingRows == kLeafDim) flush(kLeafDim, threaded);
+    }
+}
+
+void MaskGridBuilder::flush(int64_t rows, bool threaded) {
+    // The rows past `rows` of a last, shorter group must read as empty.
+    std::fill(mPending.row(0, rows), mPending.words() + mPending.wordCount(), uint64_t(0));
+    const int64_t bx = ceilDiv(mDims[0], kLeafDim), by = ceilDiv(mDims[1], kLeafDim);
+    std::vector<uint8_t> state(size_t(bx * by));
+    std::vector<std::unique_ptr<Leaf>> leaves(state.size());
+    parallelFor(
+        0, by, 8,
+        [&](int64_t ky) {
+            blockRow(mPending, ky, 0, mPendingZ, state.data() + bx * ky, leaves.data() + bx * ky);
+        },
+        threaded);
+    MaskTree& tree = mGrid->tree();
+    for (int64_t ky = 0; ky < by; ++ky)
+        for (int64_t kx = 0; kx < bx; ++kx) {
+            const size_t b = size_t(kx + bx * ky);
+            if (state[b] == kFull)
+                tree.addTile(1, openvdb::Coord(int(kx * kLeafDim), int(ky * kLeafDim), int(mPendingZ)),
+                             true, true);
+            else if (state[b] == kPartial)
+                tree.addLeaf(leaves[b].release());
+        }
+    std::fill(mPending.words(), mPending.words() + mPending.wordCount(), uint64_t(0));
+    mPendingZ += rows;
+    mPendingRows = 0;
+}
+
+openvdb::MaskGrid::Ptr MaskGridBuilder::finish(bool threaded) {
+    if (mPendingRows > 0) flush(mPendingRows, threaded);
+    if (mPendingZ != mDims[2])
+        throw UsageError("the mask grid has rows up to z = " + std::to_string(mPendingZ) +
+                         " of " + std::to_string(mDims[2]));
+    // Full blocks were added as tiles one by one; pruning merges full 128^3 and 4096^3 nodes
+    // into tiles of their parents, as gridFromMask builds them.
+    mGrid->tree().prune();
+    return mGrid;
 }
 
 Mask maskFromGrid(const openvdb::MaskGrid& grid, const Dims& dims, const Geometry& geometry,

@@ -79,6 +79,28 @@ openvdb::math::Transform::Ptr transformFromGeometry(const Geometry& geometry);
 /// count. Throws UsageError when a dimension exceeds OpenVDB's int32 coordinates.
 openvdb::MaskGrid::Ptr gridFromMask(const Mask& mask, bool threaded = true);
 
+/// gridFromMask for a mask that arrives as z-slabs (a recipe run by slabs), never held whole:
+/// slabs of any depth, in order; rows are buffered up to the next multiple of 8 in z, then their
+/// blocks become leaves and tiles of the grid, and finish() prunes the tree, so the grid is the
+/// canonical one gridFromMask gives for the whole mask. Memory: the grid plus 8 rows.
+class MaskGridBuilder {
+public:
+    /// The whole mask's dims and geometry; UsageError as gridFromMask.
+    MaskGridBuilder(const Dims& dims, const Geometry& geometry);
+    /// The next rows: z0 must be where the previous ones ended, x and y the volume's.
+    void add(const Mask& rows, int64_t z0, bool threaded = true);
+    /// UsageError unless every row was added.
+    openvdb::MaskGrid::Ptr finish(bool threaded = true);
+
+private:
+    void flush(int64_t rows, bool threaded);
+    Dims mDims;
+    openvdb::MaskGrid::Ptr mGrid;
+    Mask mPending;           ///< 8 rows starting at mPendingZ, the first mPendingRows filled
+    int64_t mPendingZ = 0;
+    int64_t mPendingRows = 0;
+};
+
 /// Rasterises the grid's active tiles and leaves back into a Mask of `dims` with `geometry`
 /// (word operations per row; the grid's own transform is not consulted). Throws InputError when
 /// the grid has an active voxel outside [0, dims). Threaded over z slabs when `threaded`.

@@ -18,6 +18,12 @@ struct Partial {
 }  // namespace
 
 MaskStats maskStats(const Mask& mask, bool threaded) {
+    MaskStatsBuilder b;
+    b.add(mask, 0, threaded);
+    return b.finish(mask.geometry());
+}
+
+void MaskStatsBuilder::add(const Mask& mask, int64_t z0, bool threaded) {
     const Dims& d = mask.dims();
     const Partial p = parallelReduce(
         int64_t(0), d[2], int64_t(1), Partial{},
@@ -46,13 +52,22 @@ MaskStats maskStats(const Mask& mask, bool threaded) {
             return a;
         },
         threaded);
+    mVoxels += p.voxels;
+    if (p.voxels == 0) return;
+    for (int i = 0; i < 3; ++i) {
+        mLo[i] = std::min(mLo[i], p.lo[i] + (i == 2 ? z0 : 0));
+        mHi[i] = std::max(mHi[i], p.hi[i] + (i == 2 ? z0 : 0));
+    }
+}
 
+MaskStats MaskStatsBuilder::finish(const Geometry& geometry) const {
     MaskStats s;
-    s.voxels = p.voxels;
-    const glm::dmat4 w = mask.geometry().worldFromVoxel();
-    s.volumeMm3 = double(p.voxels) * mask.geometry().voxelVolumeMm3();
-    s.empty = p.voxels == 0;
+    s.voxels = mVoxels;
+    const glm::dmat4 w = geometry.worldFromVoxel();
+    s.volumeMm3 = double(mVoxels) * geometry.voxelVolumeMm3();
+    s.empty = mVoxels == 0;
     if (s.empty) return s;
+    const Partial p{mVoxels, mLo, mHi};
     s.minVoxel = p.lo;
     s.maxVoxel = p.hi;
     s.minMm = glm::dvec3(INFINITY);

@@ -19,6 +19,18 @@ struct MaskStats {
 
 /// Single pass over the words; threaded over slices, result independent of threads.
 MaskStats maskStats(const Mask& mask, bool threaded = true);
+
+/// maskStats of a mask that arrives as z-slabs (a recipe run by slabs): add() each slab's rows
+/// with the z of its first row, then finish() with the whole mask's geometry.
+class MaskStatsBuilder {
+public:
+    void add(const Mask& rows, int64_t z0, bool threaded = true);
+    MaskStats finish(const Geometry& geometry) const;
+
+private:
+    int64_t mVoxels = 0;
+    Dims mLo{INT64_MAX, INT64_MAX, INT64_MAX}, mHi{-1, -1, -1};
+};
 nlohmann::json toJson(const MaskStats& stats);
 
 }  // namespace cryoatlas

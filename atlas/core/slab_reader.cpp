@@ -1,10 +1,10 @@
-#include "ingest/slab_reader.h"
+#include "atlas/core/slab_reader.h"
 
 #include <cstring>
 
 #include "atlas/core/error.h"
 
-namespace cryoatlas::ingest {
+namespace cryoatlas {
 
 void requireSlabFits(const SlabReader& reader, int64_t z0, const AnyVolume& slab,
                      const std::string& what) {
@@ -55,4 +55,4 @@ AnyVolume readWhole(SlabReader& reader, const std::string& label, Progress& prog
     return v;
 }
 
-}  // namespace cryoatlas::ingest
+}  // namespace cryoatlas

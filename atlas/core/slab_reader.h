@@ -1,9 +1,11 @@
 // Reading a volume by z-slabs, so that a source larger than memory can be ingested with bounded
 // memory: a reader knows the volume's voxel type, dims and geometry when it is opened (having
 // checked what it can without reading the voxels), and then fills slabs of consecutive slices on
-// request. The slice-stack, Visible Human .raw and volume-file readers implement it
-// (slice_stack.h, vh_raw.h, volume_file.h); readWhole turns any of them into one Volume, which
-// is how the whole-volume readers are built, so both routes decode the same way.
+// request. The slice-stack, Visible Human .raw and volume-file readers of ingest implement it
+// (ingest/slice_stack.h, vh_raw.h, volume_file.h); readWhole turns any of them into one Volume,
+// which is how the whole-volume readers are built, so both routes decode the same way. It lives
+// in core because segment reads sources through it too (a recipe run by slabs), without linking
+// ingest.
 #pragma once
 
 #include <cstdint>
@@ -12,7 +14,7 @@
 #include "atlas/core/progress.h"
 #include "atlas/core/volume.h"
 
-namespace cryoatlas::ingest {
+namespace cryoatlas {
 
 class SlabReader {
 public:
@@ -42,4 +44,4 @@ std::unique_ptr<SlabReader> memoryReader(AnyVolume&& volume) = delete;  // would
 AnyVolume readWhole(SlabReader& reader, const std::string& label, Progress& progress,
                     bool threaded = true);
 
-}  // namespace cryoatlas::ingest
+}  // namespace cryoatlas
