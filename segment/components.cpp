@@ -7,31 +7,13 @@
 
 #include "atlas/core/error.h"
 #include "atlas/core/parallel.h"
+#include "segment/component_runs.h"
 
 namespace cryoatlas::segment {
 
 namespace {
 
 using Run = ComponentRun;
-
-// A neighbour row already scanned in raster order, and the x tolerance at which runs touch.
-struct NeighbourRow {
-    int64_t dy;
-    int64_t dz;
-    uint32_t tolerance;
-};
-
-std::vector<NeighbourRow> neighbourRows(Connectivity c) {
-    switch (c) {
-        case Connectivity::Face6:
-            return {{-1, 0, 0}, {0, -1, 0}};
-        case Connectivity::FaceEdge18:
-            return {{-1, 0, 1}, {0, -1, 1}, {-1, -1, 0}, {1, -1, 0}};
-        case Connectivity::Full26:
-            return {{-1, 0, 1}, {0, -1, 1}, {-1, -1, 1}, {1, -1, 1}};
-    }
-    throw UsageError("connectivity must be 6, 18 or 26");
-}
 
 using RunLabelling = ComponentRuns;
 
@@ -96,46 +78,33 @@ void extractRuns(const Mask& mask, RunLabelling& out, bool threaded) {
         threaded);
 }
 
-inline uint32_t findRoot(uint32_t* parent, uint32_t x) {
-    while (parent[x] != x) {
-        parent[x] = parent[parent[x]];  // path halving keeps parent[i] <= i
-        x = parent[x];
-    }
-    return x;
-}
-
-// Joins the runs of row `cur` to the touching runs of an earlier neighbour row `nb`: a merge of
-// two sorted run lists that always advances the run ending first (so a run is compared only with
-// the runs it may touch). The roots of the two current runs are cached: only this loop links
-// roots of these rows' sets here, and after a link both caches hold the new (smaller) root.
+// Joins the runs of row `cur` to the touching runs of an earlier neighbour row `nb`. The roots
+// of the two current runs are cached (the pairs come in merge order): only this loop links roots
+// of these rows' sets here, and after a link both caches hold the new (smaller) root.
 inline void joinRows(const RunLabelling& t, uint32_t* parent, int64_t cur, int64_t nb,
                      uint32_t tol) {
-    constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
-    int64_t i = t.rowStart[size_t(cur)], j = t.rowStart[size_t(nb)];
-    const int64_t iEnd = t.rowStart[size_t(cur + 1)], jEnd = t.rowStart[size_t(nb + 1)];
+    const int64_t ib = t.rowStart[size_t(cur)], jb = t.rowStart[size_t(nb)];
     const Run* runs = t.runs.data();
-    uint32_t ri = kNone, rj = kNone;
-    while (i < iEnd && j < jEnd) {
-        const Run a = runs[i], b = runs[j];
-        if (uint64_t(a.x1) + tol > b.x0 && uint64_t(b.x1) + tol > a.x0) {
-            if (ri == kNone) ri = findRoot(parent, uint32_t(i));
-            if (rj == kNone) rj = findRoot(parent, uint32_t(j));
-            if (ri < rj) {
-                parent[rj] = ri;
-                rj = ri;
-            } else if (rj < ri) {
-                parent[ri] = rj;
-                ri = rj;
-            }
-        }
-        if (a.x1 < b.x1) {
-            ++i;
-            ri = kNone;
-        } else {
-            ++j;
-            rj = kNone;
-        }
-    }
+    int64_t ci = -1, cj = -1;
+    uint32_t ri = 0, rj = 0;
+    forEachTouchingPair(runs + ib, t.rowStart[size_t(cur + 1)] - ib, runs + jb,
+                        t.rowStart[size_t(nb + 1)] - jb, tol, [&](int64_t i, int64_t j) {
+                            if (i != ci) {
+                                ci = i;
+                                ri = findRoot(parent, uint32_t(ib + i));
+                            }
+                            if (j != cj) {
+                                cj = j;
+                                rj = findRoot(parent, uint32_t(jb + j));
+                            }
+                            if (ri < rj) {
+                                parent[rj] = ri;
+                                rj = ri;
+                            } else if (rj < ri) {
+                                parent[ri] = rj;
+                                ri = rj;
+                            }
+                        });
 }
 
 RunLabelling labelRuns(const Mask& mask, Connectivity connectivity, bool threaded) {
@@ -191,27 +160,53 @@ RunLabelling labelRuns(const Mask& mask, Connectivity connectivity, bool threade
     return t;
 }
 
-// Sets bits [x0, x1) of a row.
-inline void setBits(uint64_t* row, int64_t x0, int64_t x1) {
-    int64_t w0 = x0 >> 6;
-    const int64_t w1 = (x1 - 1) >> 6;
-    const uint64_t first = ~uint64_t(0) << (x0 & 63);
-    const uint64_t last = ~uint64_t(0) >> (63 - ((x1 - 1) & 63));
-    if (w0 == w1) {
-        row[w0] |= first & last;
-        return;
-    }
-    row[w0++] |= first;
-    for (; w0 < w1; ++w0) row[w0] = ~uint64_t(0);
-    row[w1] |= last;
-}
-
 std::string formatSeed(const VoxelIndex& s) {
     return "(" + std::to_string(s[0]) + ", " + std::to_string(s[1]) + ", " + std::to_string(s[2]) +
            ")";
 }
 
 }  // namespace
+
+std::vector<NeighbourRow> neighbourRows(Connectivity c) {
+    switch (c) {
+        case Connectivity::Face6:
+            return {{-1, 0, 0}, {0, -1, 0}};
+        case Connectivity::FaceEdge18:
+            return {{-1, 0, 1}, {0, -1, 1}, {-1, -1, 0}, {1, -1, 0}};
+        case Connectivity::Full26:
+            return {{-1, 0, 1}, {0, -1, 1}, {-1, -1, 1}, {1, -1, 1}};
+    }
+    throw UsageError("connectivity must be 6, 18 or 26");
+}
+
+std::vector<VoxelIndex> choiceSeeds(const ComponentChoice& choice, const Geometry& geometry) {
+    std::vector<VoxelIndex> seeds = choice.seeds;
+    for (const glm::dvec3& w : choice.worldSeeds) seeds.push_back(voxelFromWorldSeed(geometry, w));
+    if (seeds.empty()) throw InputError("component choice by seeds needs at least one seed point");
+    return seeds;
+}
+
+void checkSeedInside(const VoxelIndex& s, const Dims& dims) {
+    if (s[0] < 0 || s[1] < 0 || s[2] < 0 || s[0] >= dims[0] || s[1] >= dims[1] || s[2] >= dims[2])
+        throw InputError("component seed " + formatSeed(s) + " lies outside the volume " +
+                         formatDims(dims) + " (valid: 0 <= x < " + std::to_string(dims[0]) +
+                         ", and so on)");
+}
+
+void throwSeedOnBackground(const VoxelIndex& s) {
+    throw InputError("component seed " + formatSeed(s) +
+                     " lies on a background voxel; seeds must be on the mask");
+}
+
+void checkChoiceNumbers(const ComponentChoice& choice) {
+    using Mode = ComponentChoice::Mode;
+    if (choice.mode == Mode::MinimumSize && choice.minimumSize < 1)
+        throw InputError("component minimum size must be >= 1 voxel, got " +
+                         std::to_string(choice.minimumSize));
+    if (choice.mode == Mode::NLargest && choice.count < 1)
+        throw InputError("component count to keep (the n largest) must be >= 1, got " +
+                         std::to_string(choice.count));
+}
 
 Connectivity connectivityFromInt(int neighbours) {
     switch (neighbours) {
@@ -297,28 +292,15 @@ Mask selectComponents(const Mask& mask, const ComponentChoice& choice, bool thre
 ComponentSelection selectComponentsCounted(const Mask& mask, const ComponentChoice& choice,
                                            bool threaded) {
     using Mode = ComponentChoice::Mode;
-    std::vector<VoxelIndex> seeds = choice.seeds;
-    const bool bySeeds = choice.mode == Mode::Seeds || choice.mode == Mode::RemoveSeeds;
-    if (bySeeds) {
-        for (const glm::dvec3& w : choice.worldSeeds)
-            seeds.push_back(voxelFromWorldSeed(mask.geometry(), w));
-        if (seeds.empty())
-            throw InputError("component choice by seeds needs at least one seed point");
-        for (const VoxelIndex& s : seeds)
-            if (!mask.contains(s[0], s[1], s[2]))
-                throw InputError("component seed " + formatSeed(s) + " lies outside the volume " +
-                                 formatDims(mask.dims()) + " (valid: 0 <= x < " +
-                                 std::to_string(mask.dim(0)) + ", and so on)");
-            else if (!mask.get(s[0], s[1], s[2]))
-                throw InputError("component seed " + formatSeed(s) +
-                                 " lies on a background voxel; seeds must be on the mask");
+    std::vector<VoxelIndex> seeds;
+    if (choice.mode == Mode::Seeds || choice.mode == Mode::RemoveSeeds) {
+        seeds = choiceSeeds(choice, mask.geometry());
+        for (const VoxelIndex& s : seeds) {
+            checkSeedInside(s, mask.dims());
+            if (!mask.get(s[0], s[1], s[2])) throwSeedOnBackground(s);
+        }
     }
-    if (choice.mode == Mode::MinimumSize && choice.minimumSize < 1)
-        throw InputError("component minimum size must be >= 1 voxel, got " +
-                         std::to_string(choice.minimumSize));
-    if (choice.mode == Mode::NLargest && choice.count < 1)
-        throw InputError("component count to keep (the n largest) must be >= 1, got " +
-                         std::to_string(choice.count));
+    checkChoiceNumbers(choice);
 
     const RunLabelling t = labelRuns(mask, choice.connectivity, threaded);
     std::vector<uint8_t> keep(t.sizes.size() + 1, 0);  // by 1-based id
@@ -340,14 +322,13 @@ ComponentSelection selectComponentsCounted(const Mask& mask, const ComponentChoi
                 keep[i + 1] = t.sizes[i] >= choice.minimumSize;
             break;
         case Mode::NLargest: {
-            // Ids ordered by size, larger first, then by id: a total order, so the choice is
-            // unique.
+            // Ids in rankedBefore order (a total order, so the choice is unique).
             std::vector<uint32_t> ids(t.sizes.size());
             for (size_t i = 0; i < ids.size(); ++i) ids[i] = uint32_t(i);
             const size_t n = size_t(std::min<int64_t>(choice.count, int64_t(ids.size())));
             std::partial_sort(ids.begin(), ids.begin() + ptrdiff_t(n), ids.end(),
                               [&](uint32_t a, uint32_t b) {
-                                  return t.sizes[a] != t.sizes[b] ? t.sizes[a] > t.sizes[b] : a < b;
+                                  return rankedBefore(t.sizes[a], a, t.sizes[b], b);
                               });
             for (size_t i = 0; i < n; ++i) keep[ids[i] + 1] = 1;
             break;
@@ -359,19 +340,7 @@ ComponentSelection selectComponentsCounted(const Mask& mask, const ComponentChoi
     }
 
     ComponentSelection result{Mask(mask.dims(), mask.geometry()), t.count};
-    Mask& out = result.mask;
-    const int64_t ny = mask.dim(1);
-    parallelChunks(
-        0, mask.rowCount(), 1024,
-        [&](int64_t r0, int64_t r1) {
-            for (int64_t r = r0; r < r1; ++r) {
-                uint64_t* row = out.row(r % ny, r / ny);
-                for (int64_t i = t.rowStart[size_t(r)]; i < t.rowStart[size_t(r + 1)]; ++i)
-                    if (keep[t.runs[size_t(i)].label])
-                        setBits(row, t.runs[size_t(i)].x0, t.runs[size_t(i)].x1);
-            }
-        },
-        threaded);
+    paintRuns(t, result.mask, [&](uint32_t label) { return keep[label] != 0; }, threaded);
     return result;
 }
 

@@ -7,38 +7,14 @@
 
 #include "atlas/core/error.h"
 #include "atlas/core/parallel.h"
+#include "segment/component_runs.h"
+#include "segment/hole_runs.h"
 
 namespace cryoatlas::segment {
 
 namespace {
 
 constexpr int64_t kRowGrain = 1024;
-
-void checkRegion(const Mask& mask, const Mask* region, const char* what) {
-    if (region && region->dims() != mask.dims())
-        throw InputError(std::string(what) + ": region of dims " + formatDims(region->dims()) +
-                         " does not match the mask's dims " + formatDims(mask.dims()) +
-                         " (valid: a region of the same dims, or none)");
-}
-
-// The background inside the volume: ~mask with the padding bits kept zero.
-Mask complementOf(const Mask& mask, bool threaded) {
-    Mask out(mask.dims(), mask.geometry());
-    const int64_t words = mask.wordsPerRow();
-    const uint64_t last = mask.lastWordMask();
-    parallelChunks(
-        0, mask.rowCount(), kRowGrain,
-        [&](int64_t r0, int64_t r1) {
-            for (int64_t r = r0; r < r1; ++r) {
-                const uint64_t* src = mask.words() + r * words;
-                uint64_t* dst = out.words() + r * words;
-                for (int64_t i = 0; i < words; ++i) dst[i] = ~src[i];
-                dst[words - 1] &= last;
-            }
-        },
-        threaded);
-    return out;
-}
 
 // True when some bit of [x0, x1) of `row` is clear (a voxel of the run lies outside the region).
 inline bool anyClear(const uint64_t* row, int64_t x0, int64_t x1) {
@@ -52,64 +28,16 @@ inline bool anyClear(const uint64_t* row, int64_t x0, int64_t x1) {
     return false;
 }
 
-// Sets bits [x0, x1) of a row.
-inline void setBits(uint64_t* row, int64_t x0, int64_t x1) {
-    int64_t w0 = x0 >> 6;
-    const int64_t w1 = (x1 - 1) >> 6;
-    const uint64_t first = ~uint64_t(0) << (x0 & 63);
-    const uint64_t last = ~uint64_t(0) >> (63 - ((x1 - 1) & 63));
-    if (w0 == w1) {
-        row[w0] |= first & last;
-        return;
-    }
-    row[w0++] |= first;
-    for (; w0 < w1; ++w0) row[w0] = ~uint64_t(0);
-    row[w1] |= last;
-}
-
 // The fill on one mask: the z faces count as border when `zBorder` (3-D), not otherwise (a single
 // slice of dims (nu, nv, 1) filled in 2-D).
 Mask fillCore(const Mask& mask, Connectivity background, const Mask* region, bool zBorder,
               bool threaded) {
     if (mask.empty()) return mask;
     const ComponentRuns t = labelComponentRuns(complementOf(mask, threaded), background, threaded);
-    const int64_t nx = mask.dim(0), ny = mask.dim(1), nz = mask.dim(2);
-    // open[id]: component id reaches the border or leaves the region, so it is no hole. Stores
-    // are idempotent (0 -> 1), so concurrent marking gives the same flags in any order.
     std::vector<uint8_t> open(size_t(t.count) + 1, 0);
-    parallelChunks(
-        0, mask.rowCount(), kRowGrain,
-        [&](int64_t r0, int64_t r1) {
-            for (int64_t r = r0; r < r1; ++r) {
-                const int64_t y = r % ny, z = r / ny;
-                const bool borderRow =
-                    y == 0 || y == ny - 1 || (zBorder && (z == 0 || z == nz - 1));
-                const uint64_t* regionRow = region ? region->row(y, z) : nullptr;
-                for (int64_t i = t.rowStart[size_t(r)]; i < t.rowStart[size_t(r + 1)]; ++i) {
-                    const ComponentRun& run = t.runs[size_t(i)];
-                    std::atomic_ref<uint8_t> flag(open[run.label]);
-                    if (flag.load(std::memory_order_relaxed)) continue;
-                    if (borderRow || run.x0 == 0 || int64_t(run.x1) == nx ||
-                        (regionRow && anyClear(regionRow, run.x0, run.x1)))
-                        flag.store(1, std::memory_order_relaxed);
-                }
-            }
-        },
-        threaded);
-
+    markOpenComponents(t, region, zBorder, zBorder, open, threaded);
     Mask out = mask;
-    parallelChunks(
-        0, mask.rowCount(), kRowGrain,
-        [&](int64_t r0, int64_t r1) {
-            for (int64_t r = r0; r < r1; ++r) {
-                uint64_t* row = out.words() + r * out.wordsPerRow();
-                for (int64_t i = t.rowStart[size_t(r)]; i < t.rowStart[size_t(r + 1)]; ++i) {
-                    const ComponentRun& run = t.runs[size_t(i)];
-                    if (!open[run.label]) setBits(row, run.x0, run.x1);
-                }
-            }
-        },
-        threaded);
+    paintRuns(t, out, [&](uint32_t label) { return open[label] == 0; }, threaded);
     return out;
 }
 
@@ -203,6 +131,57 @@ Mask fillZSlices(const Mask& mask, Connectivity background, const Mask* region, 
 }
 
 }  // namespace
+
+void checkRegion(const Mask& mask, const Mask* region, const char* what) {
+    if (region && region->dims() != mask.dims())
+        throw InputError(std::string(what) + ": region of dims " + formatDims(region->dims()) +
+                         " does not match the mask's dims " + formatDims(mask.dims()) +
+                         " (valid: a region of the same dims, or none)");
+}
+
+Mask complementOf(const Mask& mask, bool threaded) {
+    Mask out(mask.dims(), mask.geometry());
+    const int64_t words = mask.wordsPerRow();
+    const uint64_t last = mask.lastWordMask();
+    parallelChunks(
+        0, mask.rowCount(), kRowGrain,
+        [&](int64_t r0, int64_t r1) {
+            for (int64_t r = r0; r < r1; ++r) {
+                const uint64_t* src = mask.words() + r * words;
+                uint64_t* dst = out.words() + r * words;
+                for (int64_t i = 0; i < words; ++i) dst[i] = ~src[i];
+                dst[words - 1] &= last;
+            }
+        },
+        threaded);
+    return out;
+}
+
+void markOpenComponents(const ComponentRuns& t, const Mask* region, bool firstZBorder,
+                        bool lastZBorder, std::vector<uint8_t>& open, bool threaded) {
+    const int64_t nx = t.dims[0], ny = t.dims[1], nz = t.dims[2];
+    // open[id]: component id reaches the border or leaves the region, so it is no hole. Stores
+    // are idempotent (0 -> 1), so concurrent marking gives the same flags in any order.
+    parallelChunks(
+        0, ny * nz, kRowGrain,
+        [&](int64_t r0, int64_t r1) {
+            for (int64_t r = r0; r < r1; ++r) {
+                const int64_t y = r % ny, z = r / ny;
+                const bool borderRow = y == 0 || y == ny - 1 || (firstZBorder && z == 0) ||
+                                       (lastZBorder && z == nz - 1);
+                const uint64_t* regionRow = region ? region->row(y, z) : nullptr;
+                for (int64_t i = t.rowStart[size_t(r)]; i < t.rowStart[size_t(r + 1)]; ++i) {
+                    const ComponentRun& run = t.runs[size_t(i)];
+                    std::atomic_ref<uint8_t> flag(open[run.label]);
+                    if (flag.load(std::memory_order_relaxed)) continue;
+                    if (borderRow || run.x0 == 0 || int64_t(run.x1) == nx ||
+                        (regionRow && anyClear(regionRow, run.x0, run.x1)))
+                        flag.store(1, std::memory_order_relaxed);
+                }
+            }
+        },
+        threaded);
+}
 
 Mask fillHoles(const Mask& mask, Connectivity background, const Mask* region, bool threaded) {
     checkRegion(mask, region, "fill holes");
