@@ -7,6 +7,7 @@
 #include "atlas/core/hash.h"
 #include "segment/fill_holes.h"
 #include "segment/mask_resample.h"
+#include "segment/recipe_step_support.h"
 #include "segment/region_shape.h"
 #include "segment/samples.h"
 #include "segment/slice_interpolation.h"
@@ -17,20 +18,6 @@ namespace cryoatlas::segment {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-/// The refit must reproduce the recorded ellipsoid; 1e-9 relative allows for nothing but the
-/// last bits of a JSON round trip.
-bool sameEllipsoid(const Ellipsoid& a, const Ellipsoid& b) {
-    auto near = [](double x, double y) { return std::abs(x - y) <= 1e-9 * std::max(1.0, std::abs(x)); };
-    for (int i = 0; i < 3; ++i) {
-        if (!near(a.centre()[i], b.centre()[i]) || !near(a.sigma2()[i], b.sigma2()[i])) return false;
-        for (int k = 0; k < 3; ++k)
-            if (!near(std::abs(a.axes()[i][k]), std::abs(b.axes()[i][k]))) return false;
-    }
-    return near(a.scale(), b.scale());
-}
-
-std::string entryName(const EntryRef& e) { return e.name + "@" + std::to_string(e.version); }
 
 /// The state a run carries from step to step.
 class Run {
@@ -61,7 +48,7 @@ public:
     const std::string& note() const { return mNote; }
 
     void operator()(const ClassifyStep& s) {
-        std::optional<VoxelBox> within = boxOfNextRegion();
+        std::optional<VoxelBox> within = boxOfVoxelRegion(mNext, mDims, mOffset);
         Mask c;
         switch (s.kind) {
             case ClassifyStep::Kind::Ellipsoids: c = classifyColour(s, within); break;
@@ -129,14 +116,7 @@ public:
     }
 
     void operator()(const ComponentsStep& s) {
-        ComponentChoice choice = s.choice;
-        if (s.minVolumeMm3) {
-            // The smallest voxel count whose volume reaches the given one (1e-9 relative slack so
-            // a volume of exactly n voxels means n).
-            const double v = mGeometry.voxelVolumeMm3();
-            const double n = std::ceil(*s.minVolumeMm3 / v * (1 - 1e-9));
-            choice.minimumSize = int64_t(std::clamp(n, 1.0, 9.0e18));
-        }
+        ComponentChoice choice = componentChoiceOf(s, mGeometry.voxelVolumeMm3());
         for (VoxelIndex& seed : choice.seeds) seed = shifted(seed);
         ComponentSelection sel = selectComponentsCounted(mOut.mask, choice, mThreaded);
         mOut.mask = std::move(sel.mask);
@@ -217,47 +197,19 @@ private:
         return {p[0] - mOffset[0], p[1] - mOffset[1], p[2] - mOffset[2]};
     }
 
-    /// The box of the next step when it is a voxel-box region, clipped to the volume: what this
-    /// step's classification can be limited to.
-    std::optional<VoxelBox> boxOfNextRegion() const {
-        const auto* r = mNext ? std::get_if<RegionStep>(mNext) : nullptr;
-        if (!r || r->kind != RegionStep::Kind::VoxelBox) return std::nullopt;
-        VoxelBox b;
-        for (size_t a = 0; a < 3; ++a) {
-            b.begin[a] = std::clamp<int64_t>(r->voxelMin[a] - mOffset[a], 0, mDims[a]);
-            b.end[a] = std::clamp<int64_t>(r->voxelMax[a] + 1 - mOffset[a], 0, mDims[a]);
-            b.end[a] = std::max(b.end[a], b.begin[a]);
-        }
-        return b;
-    }
-
     Mask classifyColour(const ClassifyStep& s, const std::optional<VoxelBox>& within) {
         const auto* rgb = std::get_if<Volume<Rgb8>>(mSource);
         if (!rgb)
             throw InputError("ellipsoids classify colour, but source '" + mRecipe.source.name +
                              "' is " + std::string(voxelTypeName(voxelTypeOf(*mSource))) +
                              "; use a threshold");
-        StepFits fits{mIndex, {}};
+        StepFits fits = fitColourClasses(s, mIndex, [&](const Outline& o, const std::string& of) {
+            return collectSamples(outlineSource(o, of), {o}, of);
+        });
         EllipsoidSet set;
-        for (size_t i = 0; i < s.classes.size(); ++i) {
-            const ColourClassSpec& spec = s.classes[i];
-            const std::string field = "ellipsoids.classes[" + std::to_string(i) + "]";
-            std::vector<Rgb8> samples;
-            for (size_t o = 0; o < spec.outlines.size(); ++o) {
-                const Outline& outline = spec.outlines[o];
-                const std::string of = field + ".outlines[" + std::to_string(o) + "]";
-                const Volume<Rgb8>& from = outlineSource(outline, of);
-                const std::vector<Rgb8> part = collectSamples(from, {outline}, of);
-                samples.insert(samples.end(), part.begin(), part.end());
-            }
-            EllipsoidFit fit = fitEllipsoid(samples, spec.f);
-            if (spec.recorded && !sameEllipsoid(*spec.recorded, fit.ellipsoid))
-                throw InputError(field + ": the recorded ellipsoid differs from the fit of its "
-                                 "outlines with f = " + std::to_string(spec.f) +
-                                 "; refit it (cryoatlas fit) or drop the recorded ellipsoid");
+        for (const EllipsoidFit& fit : fits.fits) {
             set.ellipsoids.push_back(fit.ellipsoid);
             mOut.ellipsoids.ellipsoids.push_back(fit.ellipsoid);
-            fits.fits.push_back(std::move(fit));
         }
         mOut.fits.push_back(std::move(fits));
         return classify(*rgb, set, s.method, within, mThreaded);
@@ -278,16 +230,8 @@ private:
         throw InputError(field + ": source '" + o.source + "' is not pinned in the recipe's sources");
     }
 
-    /// An entry's mask on the source's grid: as stored, or resampled from its own grid.
     Mask entryOnGrid(const EntryRef& ref) {
-        Mask m = mResolver.entryMask(ref);
-        if (sameGrid(m.dims(), m.geometry(), mDims, mGeometry)) {
-            m.geometry() = mGeometry;
-            return m;
-        }
-        mNote = entryName(ref) + " resampled from its " + formatDims(m.dims()) +
-                " grid (nearest neighbour at voxel centres)";
-        return resampleMask(m, mDims, mGeometry, mThreaded);
+        return segment::entryOnGrid(mResolver, ref, mDims, mGeometry, mThreaded, mNote);
     }
 
     const Recipe& mRecipe;
@@ -306,24 +250,11 @@ private:
     std::string mNote;
 };
 
-/// Rethrows the current exception with `prefix` before its message, keeping its type.
-[[noreturn]] void rethrowWithPrefix(const std::string& prefix) {
-    try {
-        throw;
-    } catch (const CancelledError&) {
-        throw;
-    } catch (const NotFoundError& e) {
-        throw NotFoundError(prefix + e.what(), e.field());
-    } catch (const VerificationError& e) {
-        throw VerificationError(prefix + e.what(), e.field());
-    } catch (const IoError& e) {
-        throw IoError(prefix + e.what(), e.field());
-    } catch (const Error& e) {
-        throw InputError(prefix + e.what(), e.field());
-    }
-}
-
 }  // namespace
+
+std::unique_ptr<SlabReader> RecipeResolver::sourceSlabs(const SourceRef& ref) {
+    return memoryReader(source(ref));
+}
 
 Mask RecipeResolver::importedMask(const ImportedLabel& ref, const AnyVolume&,
                                   const std::string& sourceName) {
@@ -332,10 +263,7 @@ Mask RecipeResolver::importedMask(const ImportedLabel& ref, const AnyVolume&,
 }
 
 RecipeResult runRecipe(const Recipe& recipe, RecipeResolver& resolver, const RunOptions& options) {
-    if (options.until && *options.until >= recipe.steps.size())
-        throw InputError("the recipe has " + std::to_string(recipe.steps.size()) +
-                         " steps (steps[0] to steps[" + std::to_string(recipe.steps.size()) +
-                         " - 1]); cannot run until steps[" + std::to_string(*options.until) + "]");
+    checkUntil(recipe, options.until);
     RecipeResult out;
     Run run(recipe, resolver, options, out);
     const size_t count = options.until ? *options.until + 1 : recipe.steps.size();
@@ -349,7 +277,7 @@ RecipeResult runRecipe(const Recipe& recipe, RecipeResolver& resolver, const Run
         try {
             run.step(i, i + 1 < recipe.steps.size() ? &recipe.steps[i + 1] : nullptr);
         } catch (const Error&) {
-            rethrowWithPrefix("steps[" + std::to_string(i) + "] (" + stepOp(s) + "): ");
+            rethrowWithPrefix(stepPrefix(i, s));
         }
         StepReport r;
         r.index = i;

@@ -11,6 +11,7 @@
 // computed inside the box only (the same mask, since the region then clears the rest).
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,6 +19,7 @@
 #include "atlas/core/mask.h"
 #include "atlas/core/mask_stats.h"
 #include "atlas/core/progress.h"
+#include "atlas/core/slab_reader.h"
 #include "atlas/core/volume.h"
 #include "segment/recipe.h"
 #include "segment/voxel_box.h"
@@ -32,6 +34,10 @@ public:
     /// A source volume (with its geometry), the recipe's or one its outlines use; the reference
     /// stays valid during the run.
     virtual const AnyVolume& source(const SourceRef& ref) = 0;
+    /// The same source read by z-slabs, which is how a run by slabs (recipe_slabs.h) reads it,
+    /// so that a source larger than memory is never loaded whole. The default reads source()
+    /// in memory; atlas/app reads the blob in place. Errors as source().
+    virtual std::unique_ptr<SlabReader> sourceSlabs(const SourceRef& ref);
     /// The mask of another entry at a pinned version, with its own geometry (any grid).
     virtual Mask entryMask(const EntryRef& ref) = 0;
     /// The mask an imported label file holds for `ref`, on the grid of `source` (named

@@ -70,17 +70,36 @@ VoxelRange voxelRange(const Dims& dims, const Geometry& g, const glm::dvec3& wor
     return r;
 }
 
-// Sets every voxel of `range` whose centre's world position satisfies inside(p).
+// The rows' first and end z in a volume of `dims` (UsageError unless 0 <= z0 <= z1 <= dims.z),
+// and the empty mask of those rows, on their sub-grid.
+struct RowsMask {
+    int64_t z0, z1;
+    Mask mask;
+};
+RowsMask rowsMask(const Dims& dims, const Geometry& g, ZRows rows) {
+    const int64_t z1 = rows.z1 < 0 ? dims[2] : rows.z1;
+    if (rows.z0 < 0 || rows.z0 > z1 || z1 > dims[2])
+        throw UsageError("region rows " + std::to_string(rows.z0) + " .. " + std::to_string(z1) +
+                         " do not lie in a volume of " + formatDims(dims));
+    return {rows.z0, z1, Mask({dims[0], dims[1], z1 - rows.z0}, subGridGeometry(g, {0, 0, rows.z0}))};
+}
+
+// Sets every voxel of `range` (within the rows) whose centre's world position satisfies
+// inside(p).
 template <typename Inside>
-Mask fillRegion(const Dims& dims, const Geometry& g, const VoxelRange& range, Inside&& inside) {
-    Mask out(dims, g);
+Mask fillRegion(const Dims& dims, const Geometry& g, VoxelRange range, ZRows zRows,
+                Inside&& inside) {
+    RowsMask rm = rowsMask(dims, g, zRows);
+    Mask& out = rm.mask;
+    range.lo[2] = std::max(range.lo[2], rm.z0);
+    range.hi[2] = std::min(range.hi[2], rm.z1 - 1);
     if (out.empty() || range.empty()) return out;
     const glm::dmat4 worldFromVoxel = g.worldFromVoxel();
     const int64_t rowsY = range.hi[1] - range.lo[1] + 1;
     const int64_t rows = rowsY * (range.hi[2] - range.lo[2] + 1);
     parallelFor(0, rows, 16, [&](int64_t r) {
         const int64_t y = range.lo[1] + r % rowsY, z = range.lo[2] + r / rowsY;
-        uint64_t* row = out.row(y, z);
+        uint64_t* row = out.row(y, z - rm.z0);
         for (int64_t x = range.lo[0]; x <= range.hi[0]; ++x) {
             const glm::dvec3 p(worldFromVoxel * glm::dvec4(double(x), double(y), double(z), 1.0));
             if (inside(p)) row[x >> 6] |= uint64_t(1) << (x & 63);
@@ -92,27 +111,30 @@ Mask fillRegion(const Dims& dims, const Geometry& g, const VoxelRange& range, In
 }  // namespace
 
 Mask voxelBoxRegion(const Dims& dims, const Geometry& g, const VoxelIndex& lo,
-                    const VoxelIndex& hi) {
+                    const VoxelIndex& hi, ZRows rows) {
     g.validate("voxel box region: geometry");
     for (int k = 0; k < 3; ++k)
         if (lo[size_t(k)] > hi[size_t(k)])
             throw InputError("voxel box region: corner lo must be <= hi on every axis, got " +
                              std::to_string(lo[size_t(k)]) + " > " + std::to_string(hi[size_t(k)]) +
                              " on axis " + "xyz"[k]);
-    Mask out(dims, g);
+    RowsMask rm = rowsMask(dims, g, rows);
     Dims a{}, b{};
     for (size_t k = 0; k < 3; ++k) {
         a[k] = std::max<int64_t>(lo[k], 0);
         b[k] = std::min<int64_t>(hi[k], dims[k] - 1);
-        if (a[k] > b[k]) return out;
     }
+    a[2] = std::max(a[2], rm.z0);
+    b[2] = std::min(b[2], rm.z1 - 1);
+    for (size_t k = 0; k < 3; ++k)
+        if (a[k] > b[k]) return std::move(rm.mask);
     for (int64_t z = a[2]; z <= b[2]; ++z)
-        for (int64_t y = a[1]; y <= b[1]; ++y) setSpan(out.row(y, z), a[0], b[0] + 1);
-    return out;
+        for (int64_t y = a[1]; y <= b[1]; ++y) setSpan(rm.mask.row(y, z - rm.z0), a[0], b[0] + 1);
+    return std::move(rm.mask);
 }
 
 Mask worldBoxRegion(const Dims& dims, const Geometry& g, const glm::dvec3& lo,
-                    const glm::dvec3& hi) {
+                    const glm::dvec3& hi, ZRows rows) {
     g.validate("world box region: geometry");
     requireFinite(lo, "world box region: corner lo");
     requireFinite(hi, "world box region: corner hi");
@@ -121,19 +143,20 @@ Mask worldBoxRegion(const Dims& dims, const Geometry& g, const glm::dvec3& lo,
             throw InputError("world box region: corner lo must be <= hi on every axis, got " +
                              std::to_string(lo[k]) + " > " + std::to_string(hi[k]) +
                              " mm on axis " + "xyz"[k]);
-    return fillRegion(dims, g, voxelRange(dims, g, lo, hi), [&](const glm::dvec3& p) {
+    return fillRegion(dims, g, voxelRange(dims, g, lo, hi), rows, [&](const glm::dvec3& p) {
         return lo.x <= p.x && p.x <= hi.x && lo.y <= p.y && p.y <= hi.y && lo.z <= p.z &&
                p.z <= hi.z;
     });
 }
 
-Mask sphereRegion(const Dims& dims, const Geometry& g, const glm::dvec3& centre, double radiusMm) {
+Mask sphereRegion(const Dims& dims, const Geometry& g, const glm::dvec3& centre, double radiusMm,
+                  ZRows rows) {
     g.validate("sphere region: geometry");
     requireFinite(centre, "sphere region: centre");
     requireRadius(radiusMm, "sphere region: radius");
     const double r2 = radiusMm * radiusMm;
     const glm::dvec3 reach(radiusMm);
-    return fillRegion(dims, g, voxelRange(dims, g, centre - reach, centre + reach),
+    return fillRegion(dims, g, voxelRange(dims, g, centre - reach, centre + reach), rows,
                       [&](const glm::dvec3& p) {
                           const glm::dvec3 d = p - centre;
                           return glm::dot(d, d) <= r2;
@@ -141,7 +164,7 @@ Mask sphereRegion(const Dims& dims, const Geometry& g, const glm::dvec3& centre,
 }
 
 Mask cylinderRegion(const Dims& dims, const Geometry& g, const glm::dvec3& p0, const glm::dvec3& p1,
-                    double radiusMm) {
+                    double radiusMm, ZRows rows) {
     g.validate("cylinder region: geometry");
     requireFinite(p0, "cylinder region: end p0");
     requireFinite(p1, "cylinder region: end p1");
@@ -157,7 +180,7 @@ Mask cylinderRegion(const Dims& dims, const Geometry& g, const glm::dvec3& p0, c
         reach[k] = radiusMm * std::sqrt(std::max(0.0, 1.0 - ab[k] * ab[k] / len2));
     const double r2 = radiusMm * radiusMm;
     return fillRegion(dims, g,
-                      voxelRange(dims, g, glm::min(p0, p1) - reach, glm::max(p0, p1) + reach),
+                      voxelRange(dims, g, glm::min(p0, p1) - reach, glm::max(p0, p1) + reach), rows,
                       [&](const glm::dvec3& p) {
                           const glm::dvec3 d = p - p0;
                           const double t = glm::dot(d, ab);

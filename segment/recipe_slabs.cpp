@@ -1,0 +1,665 @@
+#include "segment/recipe_slabs.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <memory>
+
+#include "atlas/core/error.h"
+#include "atlas/core/hash.h"
+#include "atlas/core/mask_stats.h"
+#include "atlas/core/row_spool.h"
+#include "segment/fill_holes.h"
+#include "segment/logical.h"
+#include "segment/margin.h"
+#include "segment/morphology.h"
+#include "segment/recipe_preview.h"
+#include "segment/recipe_step_support.h"
+#include "segment/region_shape.h"
+#include "segment/samples.h"
+#include "segment/slab_components.h"
+#include "segment/slice_plane.h"
+#include "segment/smoothing.h"
+
+namespace cryoatlas::segment {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// What every stage of one run shares.
+struct RunContext {
+    Dims dims;
+    Geometry geometry;
+    bool threaded = true;
+    int64_t slabDepth = 64;
+    std::filesystem::path scratchDir;
+    Progress* progress = nullptr;
+    bool prefixed = false;  ///< an error on its way out already names its step
+
+    Geometry rowsGeometry(int64_t z0) const { return subGridGeometry(geometry, {0, 0, z0}); }
+    Mask emptyRows(int64_t z0, int64_t z1) const {
+        return Mask({dims[0], dims[1], z1 - z0}, rowsGeometry(z0));
+    }
+};
+
+int64_t sliceWords(const Mask& m) { return m.wordsPerRow() * m.dim(1); }
+
+/// Rows [from, from + count) of `m` as a mask of their own, with geometry `g`.
+Mask copyRows(const Mask& m, int64_t from, int64_t count, const Geometry& g) {
+    Mask out = Mask::uninitialised({m.dim(0), m.dim(1), count}, g);
+    std::memcpy(out.words(), m.words() + from * sliceWords(m),
+                size_t(count * sliceWords(m)) * sizeof(uint64_t));
+    return out;
+}
+
+/// Rows z0 <= z < z1 of a mask of the whole volume, as a function (a region, an entry's mask).
+using RowsFunction = std::function<Mask(int64_t z0, int64_t z1)>;
+
+/// One step's stage: the mask after that step, by rows on request, z0 and z1 never decreasing.
+class Stage {
+public:
+    Stage(RunContext& ctx, Stage* prev, size_t index, const RecipeStep* step)
+        : mCtx(ctx), mPrev(prev), mIndex(index), mStep(step), mCache(ctx.emptyRows(0, 0)) {}
+    virtual ~Stage() = default;
+
+    /// Rows [z0, z1) after this step; valid until the next call.
+    const Mask& rows(int64_t z0, int64_t z1) {
+        if (z0 < mZ0 || z1 < mZ1 || z0 > z1 || z1 > mCtx.dims[2])
+            throw UsageError("rows " + std::to_string(z0) + " .. " + std::to_string(z1) +
+                             " asked after rows " + std::to_string(mZ0) + " .. " +
+                             std::to_string(mZ1) + " of a stage of a run by slabs");
+        if (z1 > mZ1) {
+            Mask fresh;
+            const auto t0 = Clock::now();
+            try {
+                fresh = compute(mZ1, z1);
+            } catch (const Error&) {
+                if (!mStep || mCtx.prefixed) throw;
+                mCtx.prefixed = true;
+                rethrowWithPrefix(stepPrefix(mIndex, *mStep));
+            }
+            mSeconds += std::chrono::duration<double>(Clock::now() - t0).count();
+            mVoxels += fresh.count();
+            if (z0 == mZ1) {
+                mCache = std::move(fresh);
+            } else {
+                Mask next = Mask::uninitialised({mCtx.dims[0], mCtx.dims[1], z1 - z0},
+                                                mCtx.rowsGeometry(z0));
+                const int64_t words = sliceWords(next);
+                int64_t from = z0;
+                if (z0 < mZ1) {
+                    std::memcpy(next.words(), mCache.words() + (z0 - mZ0) * words,
+                                size_t((mZ1 - z0) * words) * sizeof(uint64_t));
+                    from = mZ1;
+                }
+                std::memcpy(next.words() + (from - z0) * words, fresh.words() + (from - mZ1) * words,
+                            size_t((z1 - from) * words) * sizeof(uint64_t));
+                mCache = std::move(next);
+            }
+            mZ0 = z0;
+            mZ1 = z1;
+        } else if (z0 > mZ0) {
+            mCache = copyRows(mCache, z0 - mZ0, mZ1 - z0, mCtx.rowsGeometry(z0));
+            mZ0 = z0;
+        }
+        mCache.geometry() = mCtx.rowsGeometry(z0);
+        return mCache;
+    }
+
+    int64_t voxels() const { return mVoxels; }
+    /// Time in compute(), the stages before it included.
+    double seconds() const { return mSeconds; }
+    virtual std::string note() const { return {}; }
+    virtual int64_t componentCount() const { return -1; }
+
+protected:
+    /// The fresh rows [z0, z1), z0 being where the previous call ended.
+    virtual Mask compute(int64_t z0, int64_t z1) = 0;
+
+    /// Rows [z0, z1) of the stage before, copied (to be changed in place).
+    Mask before(int64_t z0, int64_t z1) {
+        const Mask& p = mPrev->rows(z0, z1);
+        return copyRows(p, 0, z1 - z0, p.geometry());
+    }
+
+    RunContext& mCtx;
+    Stage* mPrev;
+
+private:
+    size_t mIndex;
+    const RecipeStep* mStep;
+    Mask mCache;
+    int64_t mZ0 = 0, mZ1 = 0;
+    int64_t mVoxels = 0;
+    double mSeconds = 0;
+};
+
+/// The mask a recipe starts from: empty.
+class EmptyStage final : public Stage {
+public:
+    explicit EmptyStage(RunContext& ctx) : Stage(ctx, nullptr, 0, nullptr) {}
+
+protected:
+    Mask compute(int64_t z0, int64_t z1) override { return mCtx.emptyRows(z0, z1); }
+};
+
+LogicalOp combineOp(CombineMode mode) {
+    switch (mode) {
+        case CombineMode::Union: return LogicalOp::Union;
+        case CombineMode::Intersect: return LogicalOp::Intersect;
+        default: return LogicalOp::Subtract;
+    }
+}
+
+/// Classification of the source's slab of the rows, combined with the mask before.
+class ClassifyStage final : public Stage {
+public:
+    ClassifyStage(RunContext& ctx, Stage* prev, size_t index, const RecipeStep* step,
+                  const ClassifyStep& s, SlabReader& source, EllipsoidSet set,
+                  std::optional<VoxelBox> within)
+        : Stage(ctx, prev, index, step), mSpec(s), mSource(source), mSet(std::move(set)),
+          mWithin(within) {}
+
+protected:
+    Mask compute(int64_t z0, int64_t z1) override {
+        Mask out = before(z0, z1);
+        if (!mSlab || dimsOf(*mSlab)[2] != z1 - z0)
+            mSlab = makeVolume(mSource.type(), {mCtx.dims[0], mCtx.dims[1], z1 - z0});
+        mSource.read(z0, *mSlab, Progress::none(), mCtx.threaded);
+        geometryOf(*mSlab) = mCtx.rowsGeometry(z0);
+        std::optional<VoxelBox> within = mWithin;
+        if (within) {
+            within->begin[2] = std::clamp<int64_t>(within->begin[2] - z0, 0, z1 - z0);
+            within->end[2] = std::clamp<int64_t>(within->end[2] - z0, within->begin[2], z1 - z0);
+        }
+        Mask c = mSpec.kind == ClassifyStep::Kind::Ellipsoids
+                     ? classify(std::get<Volume<Rgb8>>(*mSlab), mSet, mSpec.method, within,
+                                mCtx.threaded)
+                     : classifyThreshold(*mSlab, mSpec.threshold, within, mCtx.threaded);
+        c.geometry() = out.geometry();
+        if (mSpec.mode == CombineMode::Replace) return c;
+        combineInPlace(out, c, combineOp(mSpec.mode), mCtx.threaded);
+        return out;
+    }
+
+private:
+    const ClassifyStep& mSpec;
+    SlabReader& mSource;
+    EllipsoidSet mSet;
+    std::optional<VoxelBox> mWithin;
+    std::optional<AnyVolume> mSlab;  ///< the source's rows, reused from slab to slab
+};
+
+/// The mask before, combined row by row with rows of another mask of the volume (a region,
+/// an entry).
+class CombineStage final : public Stage {
+public:
+    CombineStage(RunContext& ctx, Stage* prev, size_t index, const RecipeStep* step,
+                 RowsFunction other, LogicalOp op, std::string note = {})
+        : Stage(ctx, prev, index, step), mOther(std::move(other)), mOp(op), mNote(std::move(note)) {}
+    std::string note() const override { return mNote; }
+
+protected:
+    Mask compute(int64_t z0, int64_t z1) override {
+        Mask out = before(z0, z1);
+        combineInPlace(out, mOther(z0, z1), mOp, mCtx.threaded);
+        return out;
+    }
+
+private:
+    RowsFunction mOther;
+    LogicalOp mOp;
+    std::string mNote;
+};
+
+/// A step that reads rows up to `halo` away along z: the whole-volume function on the rows
+/// asked for plus their halo, of which the rows asked for are kept.
+class LocalStage final : public Stage {
+public:
+    using Function = std::function<Mask(const Mask& rows, int64_t z0, int64_t z1)>;
+    LocalStage(RunContext& ctx, Stage* prev, size_t index, const RecipeStep* step, int64_t halo,
+               Function fn)
+        : Stage(ctx, prev, index, step), mHalo(halo), mFn(std::move(fn)) {}
+
+protected:
+    Mask compute(int64_t z0, int64_t z1) override {
+        const int64_t lo = std::max<int64_t>(0, z0 - mHalo);
+        const int64_t hi = std::min(mCtx.dims[2], z1 + mHalo);
+        const Mask out = mFn(mPrev->rows(lo, hi), lo, hi);
+        return copyRows(out, z0 - lo, z1 - z0, mCtx.rowsGeometry(z0));
+    }
+
+private:
+    int64_t mHalo;
+    Function mFn;
+};
+
+/// A polygon edit: only rows that its plane crosses change.
+class PolygonStage final : public Stage {
+public:
+    PolygonStage(RunContext& ctx, Stage* prev, size_t index, const RecipeStep* step,
+                 const EditStep& s)
+        : Stage(ctx, prev, index, step), mPlane(s.plane),
+          mOp(s.mode == EditMode::Add ? LogicalOp::Union : LogicalOp::Subtract),
+          mSlice(rasterizePolygon(s.polygon, s.plane, ctx.dims, "polygon")) {}
+
+protected:
+    Mask compute(int64_t z0, int64_t z1) override {
+        Mask out = before(z0, z1);
+        SlicePlane plane = mPlane;
+        Mask part;
+        if (plane.axis == 2) {
+            if (plane.index < z0 || plane.index >= z1) return out;
+            plane.index -= z0;
+            part = mSlice;
+        } else {
+            // The plane's rows v = z0 .. z1 - 1 (v is z on x and y planes).
+            part = Mask({mSlice.dim(0), z1 - z0, 1});
+            std::memcpy(part.words(), mSlice.row(z0, 0),
+                        size_t((z1 - z0) * mSlice.wordsPerRow()) * sizeof(uint64_t));
+        }
+        Mask current = extractSlice(out, plane);
+        combineInPlace(current, part, mOp, false);
+        insertSlice(out, plane, current);
+        return out;
+    }
+
+private:
+    SlicePlane mPlane;
+    LogicalOp mOp;
+    Mask mSlice;  ///< the polygon on its whole plane
+};
+
+/// A step that needs the whole mask before it: two passes over fixed slabs (see the file
+/// comment), the first spooling its input.
+class GlobalStage : public Stage {
+public:
+    GlobalStage(RunContext& ctx, Stage* prev, size_t index, const RecipeStep* step)
+        : Stage(ctx, prev, index, step), mSpool(ctx.scratchDir) {}
+
+protected:
+    virtual void scan(const Mask& slab, int64_t z0) = 0;
+    virtual Mask select(const Mask& slab, int64_t z0) = 0;
+
+    Mask compute(int64_t z0, int64_t z1) override {
+        const int64_t depth = mCtx.slabDepth, nz = mCtx.dims[2];
+        if (!mScanned) {
+            for (int64_t a = 0; a < nz; a += depth) {
+                if (mCtx.progress) mCtx.progress->checkCancelled();
+                const Mask& m = mPrev->rows(a, std::min(nz, a + depth));
+                mSpool.append(m.words(), size_t(m.wordCount()) * sizeof(uint64_t));
+                scan(m, a);
+            }
+            mScanned = true;
+        }
+        Mask out = Mask::uninitialised({mCtx.dims[0], mCtx.dims[1], z1 - z0}, mCtx.rowsGeometry(z0));
+        const int64_t words = sliceWords(out);
+        for (int64_t k = z0 / depth; k * depth < z1; ++k) {
+            const int64_t a = k * depth, b = std::min(nz, a + depth);
+            if (k != mSelectedSlab) {
+                Mask in = Mask::uninitialised({mCtx.dims[0], mCtx.dims[1], b - a}, mCtx.rowsGeometry(a));
+                mSpool.read(uint64_t(a * words) * sizeof(uint64_t), in.words(),
+                            size_t(in.wordCount()) * sizeof(uint64_t));
+                mSelected = select(in, a);
+                mSelectedSlab = k;
+            }
+            const int64_t from = std::max(a, z0), to = std::min(b, z1);
+            std::memcpy(out.words() + (from - z0) * words, mSelected.words() + (from - a) * words,
+                        size_t((to - from) * words) * sizeof(uint64_t));
+        }
+        return out;
+    }
+
+private:
+    RowSpool mSpool;
+    bool mScanned = false;
+    int64_t mSelectedSlab = -1;
+    Mask mSelected;
+};
+
+class ComponentsStage final : public GlobalStage {
+public:
+    ComponentsStage(RunContext& ctx, Stage* prev, size_t index, const RecipeStep* step,
+                    const ComponentChoice& choice)
+        : GlobalStage(ctx, prev, index, step),
+          mComponents(ctx.dims, ctx.geometry, choice, ctx.threaded) {}
+    int64_t componentCount() const override { return mComponents.componentCount(); }
+
+protected:
+    void scan(const Mask& slab, int64_t z0) override { mComponents.scan(slab, z0); }
+    Mask select(const Mask& slab, int64_t z0) override { return mComponents.select(slab, z0); }
+
+private:
+    SlabComponents mComponents;
+};
+
+class FillHolesStage final : public GlobalStage {
+public:
+    FillHolesStage(RunContext& ctx, Stage* prev, size_t index, const RecipeStep* step,
+                   Connectivity background, RowsFunction region)
+        : GlobalStage(ctx, prev, index, step), mFill(ctx.dims, background, ctx.threaded),
+          mRegion(std::move(region)) {}
+
+protected:
+    void scan(const Mask& slab, int64_t z0) override {
+        const std::optional<Mask> r = regionOf(slab, z0);
+        mFill.scan(slab, z0, r ? &*r : nullptr);
+    }
+    Mask select(const Mask& slab, int64_t z0) override {
+        const std::optional<Mask> r = regionOf(slab, z0);
+        return mFill.fill(slab, z0, r ? &*r : nullptr);
+    }
+
+private:
+    std::optional<Mask> regionOf(const Mask& slab, int64_t z0) const {
+        if (!mRegion) return std::nullopt;
+        return mRegion(z0, z0 + slab.dim(2));
+    }
+    SlabHoleFill mFill;
+    RowsFunction mRegion;
+};
+
+/// One plane of a colour source, read by slabs, as a volume of that plane alone (index 0).
+Volume<Rgb8> planeVolume(SlabReader& reader, const SlicePlane& plane, int64_t slabDepth,
+                         bool threaded) {
+    const Dims& d = reader.dims();
+    if (plane.axis == 2) {
+        AnyVolume v = makeVolume(VoxelType::Rgb8, {d[0], d[1], 1});
+        reader.read(plane.index, v, Progress::none(), threaded);
+        return std::get<Volume<Rgb8>>(std::move(v));
+    }
+    Dims pd = d;
+    pd[size_t(plane.axis)] = 1;
+    Volume<Rgb8> out(pd);
+    for (int64_t z0 = 0; z0 < d[2]; z0 += slabDepth) {
+        AnyVolume v = makeVolume(VoxelType::Rgb8, {d[0], d[1], std::min(slabDepth, d[2] - z0)});
+        reader.read(z0, v, Progress::none(), threaded);
+        const auto& slab = std::get<Volume<Rgb8>>(v);
+        for (int64_t z = 0; z < slab.dim(2); ++z)
+            for (int64_t y = 0; y < d[1]; ++y)
+                for (int64_t x = 0; x < d[0]; ++x)
+                    if ((plane.axis == 0 ? x : y) == plane.index)
+                        out(plane.axis == 0 ? 0 : x, plane.axis == 0 ? y : 0, z0 + z) = slab(x, y, z);
+    }
+    return out;
+}
+
+/// Builds the pipeline of a recipe and sweeps it.
+class SlabRun {
+public:
+    SlabRun(const Recipe& recipe, RecipeResolver& resolver, const SlabRunOptions& options,
+            RecipeResult& out)
+        : mRecipe(recipe), mResolver(resolver), mOptions(options), mOut(out),
+          mSource(resolver.sourceSlabs(recipe.source)) {
+        mCtx.dims = mSource->dims();
+        mCtx.geometry = mSource->geometry();
+        mCtx.threaded = options.threaded;
+        mCtx.slabDepth = options.slabDepth;
+        mCtx.scratchDir = options.scratchDir;
+        mCtx.progress = options.progress;
+        mStages.push_back(std::make_unique<EmptyStage>(mCtx));
+    }
+
+    void add(size_t i) {
+        const RecipeStep& step = mRecipe.steps[i];
+        const RecipeStep* next = i + 1 < mRecipe.steps.size() ? &mRecipe.steps[i + 1] : nullptr;
+        try {
+            mStages.push_back(std::visit([&](const auto& s) { return stage(i, &step, next, s); }, step));
+        } catch (const Error&) {
+            rethrowWithPrefix(stepPrefix(i, step));
+        }
+    }
+
+    Stage& last() { return *mStages.back(); }
+    const RunContext& context() const { return mCtx; }
+
+    void report(size_t count) {
+        const double voxelVolume = mCtx.geometry.voxelVolumeMm3();
+        for (size_t i = 0; i < count; ++i) {
+            const Stage& s = *mStages[i + 1];
+            StepReport r;
+            r.index = i;
+            r.op = stepOp(mRecipe.steps[i]);
+            r.step = describeStep(mRecipe.steps[i]);
+            r.seconds = std::max(0.0, s.seconds() - mStages[i]->seconds());
+            r.voxels = s.voxels();
+            r.volumeMm3 = double(r.voxels) * voxelVolume;
+            r.note = s.note();
+            if (s.componentCount() >= 0) mOut.componentCount = s.componentCount();
+            mOut.steps.push_back(std::move(r));
+        }
+        mOut.stepsRun = count;
+    }
+
+private:
+    using StagePtr = std::unique_ptr<Stage>;
+    Stage* prev() { return mStages.back().get(); }
+
+    /// A local step, with the halo along z that previews use for it too (recipe_preview.h).
+    StagePtr local(size_t i, const RecipeStep* step, LocalStage::Function fn) {
+        const int64_t halo = (*stepHalo(*step, mCtx.geometry.spacing))[2];
+        return std::make_unique<LocalStage>(mCtx, prev(), i, step, halo, std::move(fn));
+    }
+
+    StagePtr stage(size_t i, const RecipeStep* step, const RecipeStep* next, const ClassifyStep& s) {
+        const VoxelType type = mSource->type();
+        EllipsoidSet set;
+        switch (s.kind) {
+            case ClassifyStep::Kind::Ellipsoids: {
+                if (type != VoxelType::Rgb8)
+                    throw InputError("ellipsoids classify colour, but source '" +
+                                     mRecipe.source.name + "' is " +
+                                     std::string(voxelTypeName(type)) + "; use a threshold");
+                StepFits fits = fitColourClasses(s, i, [&](const Outline& o, const std::string& of) {
+                    SlabReader& r = outlineSource(o, of);
+                    validatePlane(o.plane, r.dims(), of);
+                    Outline local = o;
+                    local.plane.index = 0;
+                    return collectSamples(planeVolume(r, o.plane, mCtx.slabDepth, mCtx.threaded),
+                                          {local}, of);
+                });
+                for (const EllipsoidFit& fit : fits.fits) {
+                    set.ellipsoids.push_back(fit.ellipsoid);
+                    mOut.ellipsoids.ellipsoids.push_back(fit.ellipsoid);
+                }
+                mOut.fits.push_back(std::move(fits));
+                break;
+            }
+            case ClassifyStep::Kind::Threshold:
+                if (type == VoxelType::Rgb8)
+                    throw InputError("a threshold classifies a scalar, but source '" +
+                                     mRecipe.source.name + "' is colour; use ellipsoids");
+                break;
+            case ClassifyStep::Kind::Imported:
+                throw InputError("imported label files are not run by slabs yet; run the recipe "
+                                 "on the whole volume");
+        }
+        return std::make_unique<ClassifyStage>(mCtx, prev(), i, step, s, *mSource, std::move(set),
+                                               boxOfVoxelRegion(next, mCtx.dims));
+    }
+
+    StagePtr stage(size_t i, const RecipeStep* step, const RecipeStep*, const RegionStep& s) {
+        const Dims dims = mCtx.dims;
+        const Geometry g = mCtx.geometry;
+        RowsFunction region;
+        std::string note;
+        switch (s.kind) {
+            case RegionStep::Kind::VoxelBox:
+                region = [=](int64_t z0, int64_t z1) {
+                    return voxelBoxRegion(dims, g, s.voxelMin, s.voxelMax, {z0, z1});
+                };
+                break;
+            case RegionStep::Kind::WorldBox:
+                region = [=](int64_t z0, int64_t z1) {
+                    return worldBoxRegion(dims, g, s.a, s.b, {z0, z1});
+                };
+                break;
+            case RegionStep::Kind::Sphere:
+                region = [=](int64_t z0, int64_t z1) {
+                    return sphereRegion(dims, g, s.a, s.radius, {z0, z1});
+                };
+                break;
+            case RegionStep::Kind::Cylinder:
+                region = [=](int64_t z0, int64_t z1) {
+                    return cylinderRegion(dims, g, s.a, s.b, s.radius, {z0, z1});
+                };
+                break;
+            case RegionStep::Kind::Inside: region = entryRows(s.inside, note); break;
+        }
+        mRegion = region;
+        return std::make_unique<CombineStage>(mCtx, prev(), i, step, region, LogicalOp::Intersect,
+                                              note);
+    }
+
+    StagePtr stage(size_t i, const RecipeStep* step, const RecipeStep*, const MorphologyStep& s) {
+        const bool threaded = mCtx.threaded;
+        return local(i, step, [s, threaded](const Mask& m, int64_t, int64_t) {
+                         return applyMorphology(m, s.op, s.element, threaded);
+                     });
+    }
+
+    StagePtr stage(size_t i, const RecipeStep* step, const RecipeStep*, const MarginStep& s) {
+        const bool threaded = mCtx.threaded;
+        return local(i, step, [s, threaded](const Mask& m, int64_t, int64_t) {
+                         return marginMask(m, s.distanceMm, threaded);
+                     });
+    }
+
+    StagePtr stage(size_t i, const RecipeStep* step, const RecipeStep*, const HollowStep& s) {
+        const bool threaded = mCtx.threaded;
+        return local(i, step, [s, threaded](const Mask& m, int64_t, int64_t) {
+                         return hollowMask(m, s.thicknessMm, s.side, threaded);
+                     });
+    }
+
+    StagePtr stage(size_t i, const RecipeStep* step, const RecipeStep*, const SmoothStep& s) {
+        const bool threaded = mCtx.threaded;
+        if (s.method == SmoothStep::Method::Gaussian) {
+            return local(i, step, [s, threaded](const Mask& m, int64_t, int64_t) {
+                             return gaussianMask(m, s.sigmaMm, threaded);
+                         });
+        }
+        const std::array<int64_t, 3> r = medianRadius(s.radius, s.unit, mCtx.geometry.spacing);
+        return local(i, step, [r, threaded](const Mask& m, int64_t, int64_t) {
+            return medianMask(m, r, threaded);
+        });
+    }
+
+    StagePtr stage(size_t i, const RecipeStep* step, const RecipeStep*, const FillHolesStep& s) {
+        const bool threaded = mCtx.threaded;
+        const RowsFunction region = mRegion;
+        if (!s.axis)
+            return std::make_unique<FillHolesStage>(mCtx, prev(), i, step, s.background, region);
+        if (*s.axis != 2)
+            throw InputError("hole filling in " + axisName(*s.axis) +
+                             " slices is not run by slabs yet (z slices are); run the recipe on "
+                             "the whole volume");
+        // Each z slice is filled alone: no halo.
+        return std::make_unique<LocalStage>(
+            mCtx, prev(), i, step, 0, [s, region, threaded](const Mask& m, int64_t z0, int64_t z1) {
+                const std::optional<Mask> r =
+                    region ? std::optional<Mask>(region(z0, z1)) : std::nullopt;
+                return fillHolesPerSlice(m, 2, s.background, r ? &*r : nullptr, threaded);
+            });
+    }
+
+    StagePtr stage(size_t i, const RecipeStep* step, const RecipeStep*, const ComponentsStep& s) {
+        return std::make_unique<ComponentsStage>(mCtx, prev(), i, step,
+                                                 componentChoiceOf(s, mCtx.geometry.voxelVolumeMm3()));
+    }
+
+    StagePtr stage(size_t i, const RecipeStep* step, const RecipeStep*, const LogicalStep& s) {
+        std::string note;
+        RowsFunction rows = entryRows(s.entry, note);
+        return std::make_unique<CombineStage>(mCtx, prev(), i, step, std::move(rows), s.op, note);
+    }
+
+    StagePtr stage(size_t i, const RecipeStep* step, const RecipeStep*, const EditStep& s) {
+        if (s.kind == EditStep::Kind::Brush)
+            throw InputError("brush edits are not run by slabs yet; run the recipe on the whole "
+                             "volume");
+        return std::make_unique<PolygonStage>(mCtx, prev(), i, step, s);
+    }
+
+    StagePtr stage(size_t, const RecipeStep*, const RecipeStep*, const FillBetweenStep&) {
+        throw InputError("fill-between-slices is not run by slabs yet; run the recipe on the "
+                         "whole volume");
+    }
+
+    /// An entry's mask on the source's grid, loaded whole once, by rows.
+    RowsFunction entryRows(const EntryRef& ref, std::string& note) {
+        auto mask = std::make_shared<Mask>(
+            entryOnGrid(mResolver, ref, mCtx.dims, mCtx.geometry, mCtx.threaded, note));
+        const RunContext* ctx = &mCtx;
+        return [mask, ctx](int64_t z0, int64_t z1) {
+            return copyRows(*mask, z0, z1 - z0, ctx->rowsGeometry(z0));
+        };
+    }
+
+    SlabReader& outlineSource(const Outline& o, const std::string& field) {
+        if (o.source.empty() || o.source == mRecipe.source.name) return *mSource;
+        for (const SourceRef& ref : mRecipe.sources)
+            if (ref.name == o.source) {
+                auto& r = mOutlineSources[ref.name];
+                if (!r) r = mResolver.sourceSlabs(ref);
+                if (r->type() != VoxelType::Rgb8)
+                    throw InputError(field + ": source '" + o.source + "' is " +
+                                     std::string(voxelTypeName(r->type())) +
+                                     ", not colour; outlines sample colour triples");
+                return *r;
+            }
+        throw InputError(field + ": source '" + o.source + "' is not pinned in the recipe's sources");
+    }
+
+    const Recipe& mRecipe;
+    RecipeResolver& mResolver;
+    const SlabRunOptions& mOptions;
+    RecipeResult& mOut;
+    std::unique_ptr<SlabReader> mSource;
+    std::map<std::string, std::unique_ptr<SlabReader>> mOutlineSources;
+    RunContext mCtx;
+    std::vector<StagePtr> mStages;
+    RowsFunction mRegion;  ///< the last region, the border 3-D hole filling does not cross
+};
+
+}  // namespace
+
+RecipeResult runRecipeBySlabs(const Recipe& recipe, RecipeResolver& resolver,
+                              const MaskRowsSink& sink, const SlabRunOptions& options) {
+    checkUntil(recipe, options.until);
+    if (options.slabDepth < 1)
+        throw InputError("a run by slabs needs slabs of at least 1 slice, got " +
+                         std::to_string(options.slabDepth));
+    RecipeResult out;
+    SlabRun run(recipe, resolver, options, out);
+    const size_t count = options.until ? *options.until + 1 : recipe.steps.size();
+    for (size_t i = 0; i < count; ++i) run.add(i);
+
+    const RunContext& ctx = run.context();
+    const Dims& dims = ctx.dims;
+    Progress& progress = options.progress ? *options.progress : Progress::none();
+    progress.begin("recipe by slabs", dims[2], "slices");
+    Sha256 hash;
+    hash.update(maskHashHeader(dims));
+    MaskStatsBuilder stats;
+    for (int64_t z0 = 0; z0 < dims[2]; z0 += options.slabDepth) {
+        progress.checkCancelled();
+        const int64_t z1 = std::min(dims[2], z0 + options.slabDepth);
+        const Mask& rows = run.last().rows(z0, z1);
+        hash.update(rows.words(), size_t(rows.wordCount()) * sizeof(uint64_t));
+        stats.add(rows, z0, options.threaded);
+        if (sink) sink(rows, z0);
+        progress.advance(z1 - z0);
+    }
+    progress.end();
+    out.mask = Mask({0, 0, 0}, ctx.geometry);
+    out.hash = hash.hex();
+    out.stats = stats.finish(ctx.geometry);
+    run.report(count);
+    return out;
+}
+
+}  // namespace cryoatlas::segment

@@ -1,0 +1,333 @@
+// Recipes run by z-slabs against the whole-volume run: the same mask hash, stats, component
+// count, fits and step reports, and rows that put together are the whole run's mask, for the
+// example recipes on the phantom and for step lists that use every step the slab run supports,
+// with slabs of 1, 2 and 7 slices (thinner than the halos of the steps), a spiral component that
+// crosses every slab, and slabs with nothing in them.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include "atlas/core/error.h"
+#include "atlas/core/hash.h"
+#include "atlas/core/mask_grid.h"
+#include "atlas/core/mask_stats.h"
+#include "ingest/phantom.h"
+#include "segment/recipe.h"
+#include "segment/recipe_runner.h"
+#include "segment/recipe_slabs.h"
+
+using namespace cryoatlas;
+using namespace cryoatlas::segment;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Sources by name ("rgb", "ct", or any added), entries NAME@1 as the whole run of
+/// examples/phantom/NAME.recipe.json.
+class Sources : public RecipeResolver {
+public:
+    void add(const std::string& name, AnyVolume v) { mVolumes[name] = std::move(v); }
+    const AnyVolume& source(const SourceRef& ref) override {
+        const auto it = mVolumes.find(ref.name);
+        if (it == mVolumes.end()) throw NotFoundError("no source " + ref.name);
+        return it->second;
+    }
+    Mask entryMask(const EntryRef& ref) override {
+        const fs::path path =
+            fs::path(CRYOATLAS_SOURCE_DIR) / "examples" / "phantom" / (ref.name + ".recipe.json");
+        if (ref.version != 1 || !fs::exists(path)) throw NotFoundError("no entry " + ref.name);
+        auto it = mEntries.find(ref.name);
+        if (it == mEntries.end())
+            it = mEntries.emplace(ref.name, runRecipe(readRecipe(path.string()), *this).mask).first;
+        return it->second;
+    }
+
+private:
+    std::map<std::string, AnyVolume> mVolumes;
+    std::map<std::string, Mask> mEntries;
+};
+
+Sources phantomSources(const ingest::Phantom& p) {
+    Sources s;
+    s.add("rgb", p.rgb);
+    s.add("ct", p.ct);
+    return s;
+}
+
+const ingest::Phantom& defaultPhantom() {
+    static const ingest::Phantom p = ingest::makePhantom(ingest::PhantomOptions{});
+    return p;
+}
+
+const ingest::Phantom& smallPhantom() {
+    static const ingest::Phantom p = [] {
+        ingest::PhantomOptions o;
+        o.size = {96, 96, 64};
+        return ingest::makePhantom(o);
+    }();
+    return p;
+}
+
+/// Runs `r` whole and by slabs of `depth`, and expects the same results; the slabs, put
+/// together, and the grid built from them, must be the whole mask's.
+void expectSameAsWholeRun(const Recipe& r, RecipeResolver& res, int64_t depth,
+                          std::optional<size_t> until = {}) {
+    SCOPED_TRACE("slabs of " + std::to_string(depth));
+    RunOptions whole;
+    whole.until = until;
+    const RecipeResult expected = runRecipe(r, res, whole);
+    std::string counts;
+    for (const StepReport& s : expected.steps) counts += " " + std::to_string(s.voxels);
+    SCOPED_TRACE("voxels after each step:" + counts);
+    EXPECT_GT(expected.stats.voxels, 0) << "a test recipe that keeps nothing shows little";
+
+    const Dims d = expected.mask.dims();
+    Mask joined(d, expected.mask.geometry());
+    MaskGridBuilder grid(d, expected.mask.geometry());
+    int64_t next = 0;
+    SlabRunOptions o;
+    o.slabDepth = depth;
+    o.until = until;
+    const RecipeResult got = runRecipeBySlabs(
+        r, res,
+        [&](const Mask& rows, int64_t z0) {
+            ASSERT_EQ(z0, next);
+            ASSERT_EQ(rows.dims()[0], d[0]);
+            ASSERT_EQ(rows.dims()[1], d[1]);
+            next = z0 + rows.dim(2);
+            std::copy(rows.words(), rows.words() + rows.wordCount(), joined.row(0, z0));
+            grid.add(rows, z0);
+        },
+        o);
+    EXPECT_EQ(next, d[2]);
+    EXPECT_TRUE(joined.sameBits(expected.mask))
+        << joined.count() << " voxels by slabs, " << expected.mask.count() << " whole";
+    EXPECT_EQ(got.hash, expected.hash);
+    EXPECT_EQ(toJson(got.stats), toJson(expected.stats));
+    EXPECT_EQ(got.componentCount, expected.componentCount);
+    EXPECT_EQ(got.stepsRun, expected.stepsRun);
+    EXPECT_EQ(toJson(got.ellipsoids), toJson(expected.ellipsoids));
+    ASSERT_EQ(got.steps.size(), expected.steps.size());
+    for (size_t i = 0; i < got.steps.size(); ++i) {
+        EXPECT_EQ(got.steps[i].voxels, expected.steps[i].voxels) << "after steps[" << i << "]";
+        EXPECT_EQ(got.steps[i].step, expected.steps[i].step);
+        EXPECT_EQ(got.steps[i].note, expected.steps[i].note);
+    }
+    // The grid from the slabs is the canonical one of the whole mask.
+    const openvdb::MaskGrid::Ptr built = grid.finish();
+    const openvdb::MaskGrid::Ptr canonical = gridFromMask(expected.mask);
+    EXPECT_EQ(built->tree().leafCount(), canonical->tree().leafCount());
+    EXPECT_EQ(built->tree().activeTileCount(), canonical->tree().activeTileCount());
+    EXPECT_TRUE(maskFromGrid(*built, d, expected.mask.geometry()).sameBits(expected.mask));
+}
+
+SlabRunOptions slabsOf(int64_t depth) {
+    SlabRunOptions o;
+    o.slabDepth = depth;
+    return o;
+}
+
+Recipe onSource(const std::string& name, const AnyVolume& v, const nlohmann::json& steps) {
+    nlohmann::json doc = {{"format", "cryoatlas-recipe-2"},
+                          {"source", {{"name", name}, {"hash", hashVolume(v)}}},
+                          {"steps", steps}};
+    return recipeFromJson(doc, "test");
+}
+
+nlohmann::json fatClass(const std::string& mode = "replace") {
+    return {{"op", "classify"},
+            {"mode", mode},
+            {"ellipsoids",
+             {{"classes",
+               {{{"f", 3.0},
+                 {"outlines",
+                  {{{"axis", "z"},
+                    {"slice", 32},
+                    {"polygon", {{20, 40}, {26, 40}, {26, 46}, {20, 46}}}}}}}}}}}};
+}
+
+TEST(RecipeSlabs, ExampleRecipesOnTheDefaultPhantom) {
+    Sources res = phantomSources(defaultPhantom());
+    for (const auto& file :
+         fs::directory_iterator(fs::path(CRYOATLAS_SOURCE_DIR) / "examples" / "phantom")) {
+        const std::string name = file.path().filename().string();
+        if (name.find(".recipe.json") == std::string::npos) continue;
+        SCOPED_TRACE(name);
+        const Recipe r = readRecipe(file.path().string());
+        expectSameAsWholeRun(r, res, 7);
+    }
+    for (const char* name : {"liver", "skin", "vertebra_ct"}) {
+        SCOPED_TRACE(name);
+        const Recipe r = readRecipe((fs::path(CRYOATLAS_SOURCE_DIR) / "examples" / "phantom" /
+                                     (std::string(name) + ".recipe.json"))
+                                        .string());
+        expectSameAsWholeRun(r, res, 1);
+        expectSameAsWholeRun(r, res, 2);
+    }
+}
+
+TEST(RecipeSlabs, EveryLocalStepWithHalosWiderThanTheSlabs) {
+    Sources res = phantomSources(smallPhantom());
+    const Recipe r = onSource("rgb", smallPhantom().rgb,
+                              {fatClass(),
+                               {{"op", "erode"}, {"radius", 1}},
+                               {{"op", "dilate"}, {"radius", 2}, {"element", "6"}},
+                               {{"op", "margin"}, {"distance", 1.5}},
+                               {{"op", "margin"}, {"distance", -1.0}},
+                               {{"op", "smooth"}, {"method", "median"}, {"radius", 1}},
+                               {{"op", "close"}, {"radius", 1.2}, {"unit", "mm"}},
+                               {{"op", "dilate"}, {"radius", 2}},
+                               {{"op", "smooth"}, {"method", "gaussian"}, {"sigma", 2.0}},
+                               {{"op", "hollow"}, {"thickness", 4.0}, {"side", "centred"}},
+                               {{"op", "fill-holes"}, {"axis", "z"}}});
+    for (int64_t depth : {1, 2, 7, 64, 100}) expectSameAsWholeRun(r, res, depth);
+    expectSameAsWholeRun(r, res, 3, 4);
+}
+
+TEST(RecipeSlabs, RegionsEditsLogicalAndCombinedClassifications) {
+    Sources res = phantomSources(smallPhantom());
+    // World points around the volume's centre voxel, and the voxel size, from its geometry.
+    const Geometry& g = smallPhantom().rgb.geometry();
+    auto world = [&](double x, double y, double z) {
+        const glm::dvec3 p(g.worldFromVoxel() * glm::dvec4(x, y, z, 1.0));
+        return nlohmann::json{p.x, p.y, p.z};
+    };
+    const double mm = g.spacing.x;
+    const Recipe r = onSource(
+        "rgb", smallPhantom().rgb,
+        {fatClass(),
+         {{"op", "region"}, {"sphere", {{"centre", world(48, 48, 32)}, {"radius", 30 * mm}}}},
+         fatClass("union"),
+         {{"op", "region"},
+          {"cylinder",
+           {{"from", world(40, 40, 3)}, {"to", world(55, 50, 60)}, {"radius", 33 * mm}}}},
+         {{"op", "edit"},
+          {"mode", "add"},
+          {"polygon", {{"axis", "y"}, {"slice", 30}, {"points", {{30, 10}, {40, 10}, {40, 30}}}}}},
+         {{"op", "edit"},
+          {"mode", "add"},
+          {"polygon", {{"axis", "x"}, {"slice", 50}, {"points", {{10, 5}, {60, 5}, {60, 50}}}}}},
+         {{"op", "edit"},
+          {"mode", "remove"},
+          {"polygon", {{"axis", "z"}, {"slice", 20}, {"points", {{5, 5}, {55, 5}, {55, 55}}}}}},
+         fatClass("subtract"),
+         {{"op", "region"}, {"box", {{"min", {4, 6, 3}}, {"max", {90, 88, 61}}}}},
+         {{"op", "fill-holes"}},
+         {{"op", "region"},
+          {"box", {{"min", world(5, 8, 4)}, {"max", world(88, 80, 58)}, {"unit", "mm"}}}}});
+    for (int64_t depth : {1, 2, 7}) expectSameAsWholeRun(r, res, depth);
+}
+
+TEST(RecipeSlabs, ComponentsAndHolesOnTheCt) {
+    Sources res = phantomSources(smallPhantom());
+    const AnyVolume& ct = smallPhantom().ct;
+    for (const char* select : {"largest", "min-size"}) {
+        SCOPED_TRACE(select);
+        nlohmann::json comps = {{"op", "components"}, {"connectivity", 26}, {"select", select}};
+        if (std::string(select) == "min-size") comps["minSize"] = 20;
+        const Recipe r =
+            onSource("ct", ct,
+                     {{{"op", "classify"}, {"threshold", {{"lo", 1000}, {"hi", 4095}}}},
+                      {{"op", "open"}, {"radius", 1}},
+                      comps,
+                      {{"op", "fill-holes"}, {"connectivity", 26}},
+                      {{"op", "close"}, {"radius", 1}}});
+        for (int64_t depth : {1, 2, 7}) expectSameAsWholeRun(r, res, depth);
+    }
+}
+
+/// A scalar volume: a helix tube from z = 0 to the top (one component crossing every slab) and
+/// small balls around it; with a gap, slices 30 .. 44 hold nothing (whole slabs are empty).
+Volume<uint8_t> helixVolume(bool gap = false) {
+    Volume<uint8_t> v({48, 40, 72}, 0);
+    v.geometry().spacing = {0.5, 0.6, 1.0};
+    for (int64_t z = 0; z < v.dim(2); ++z)
+        for (int64_t y = 0; y < v.dim(1); ++y)
+            for (int64_t x = 0; x < v.dim(0); ++x) {
+                const double t = double(z) * 0.35;
+                const double cx = 24 + 13 * std::cos(t), cy = 20 + 12 * std::sin(t);
+                const bool inGap = gap && z >= 30 && z < 45;
+                const bool helix = !inGap && std::hypot(double(x) - cx, double(y) - cy) < 3.2;
+                const bool ball = !inGap && (x * 7 + y * 13 + z * 3) % 97 == 0;
+                if (helix) v(x, y, z) = 200;
+                if (ball) v(x, y, z) = 150;
+            }
+    return v;
+}
+
+TEST(RecipeSlabs, ASpiralCrossingEverySlabAndEmptySlabs) {
+    for (bool gap : {false, true}) {
+        SCOPED_TRACE(gap ? "with empty slices" : "one helix");
+        Sources res;
+        res.add("ct", helixVolume(gap));
+        const AnyVolume& v = res.source({"ct", ""});
+        const Recipe r = onSource(
+            "ct", v,
+            {{{"op", "classify"}, {"threshold", {{"lo", 100}, {"hi", 255}}}},
+             {{"op", "components"}, {"connectivity", 6}, {"select", "largest"}},
+             {{"op", "fill-holes"}},
+             {{"op", "dilate"}, {"radius", 1}},
+             {{"op", "components"}, {"connectivity", 18}, {"select", "n-largest"}, {"count", 3}}});
+        for (int64_t depth : {1, 2, 7, 15, 72}) expectSameAsWholeRun(r, res, depth);
+    }
+}
+
+TEST(RecipeSlabs, SeedsAndTheirErrorsAreTheWholeRuns) {
+    Sources res;
+    res.add("ct", helixVolume());
+    const AnyVolume& v = res.source({"ct", ""});
+    auto withSeed = [&](nlohmann::json seed) {
+        return onSource("ct", v,
+                        {{{"op", "classify"}, {"threshold", {{"lo", 100}, {"hi", 255}}}},
+                         {{"op", "components"}, {"select", "seeds"}, {"seeds", {seed}}}});
+    };
+    const int64_t z = 35;
+    const int64_t x = int64_t(std::lround(24 + 13 * std::cos(0.35 * z)));
+    const int64_t y = int64_t(std::lround(20 + 12 * std::sin(0.35 * z)));
+    expectSameAsWholeRun(withSeed({x, y, z}), res, 4);
+    const Recipe onBackground = withSeed({0, 39, 10});
+    std::string wholeError, slabError;
+    try {
+        runRecipe(onBackground, res);
+    } catch (const InputError& e) {
+        wholeError = e.what();
+    }
+    try {
+        runRecipeBySlabs(onBackground, res, nullptr, slabsOf(3));
+    } catch (const InputError& e) {
+        slabError = e.what();
+    }
+    EXPECT_FALSE(wholeError.empty());
+    EXPECT_EQ(slabError, wholeError);
+}
+
+TEST(RecipeSlabs, StepsNotRunBySlabsAreRefusedBeforeAnyWork) {
+    Sources res = phantomSources(smallPhantom());
+    int sinkCalls = 0;
+    const MaskRowsSink sink = [&](const Mask&, int64_t) { ++sinkCalls; };
+    const Recipe brush = onSource("rgb", smallPhantom().rgb,
+                                  {fatClass(),
+                                   {{"op", "edit"},
+                                    {"mode", "remove"},
+                                    {"brush", {{"radius", 3.0}, {"points", {{33, 30, 20}}}}}}});
+    try {
+        runRecipeBySlabs(brush, res, sink);
+        ADD_FAILURE() << "a brush edit ran by slabs";
+    } catch (const InputError& e) {
+        EXPECT_EQ(
+            std::string(e.what()).rfind("steps[1] (edit): brush edits are not run by slabs", 0), 0u)
+            << e.what();
+    }
+    const Recipe xHoles =
+        onSource("rgb", smallPhantom().rgb, {fatClass(), {{"op", "fill-holes"}, {"axis", "x"}}});
+    EXPECT_THROW(runRecipeBySlabs(xHoles, res, sink), InputError);
+    EXPECT_EQ(sinkCalls, 0);
+    EXPECT_THROW(
+        runRecipeBySlabs(onSource("rgb", smallPhantom().rgb, {fatClass()}), res, sink, slabsOf(0)),
+        InputError);
+}
+
+}  // namespace
