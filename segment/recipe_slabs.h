@@ -52,12 +52,8 @@ struct SlabRunOptions {
     Progress* progress = nullptr;
 };
 
-/// Receives the mask's rows in order, as a mask of (dims.x, dims.y, depth) voxels starting at
-/// row z0, with the rows' sub-grid geometry.
-using MaskRowsSink = std::function<void(const Mask& rows, int64_t z0)>;
-
 /// Runs the recipe by slabs. The result is runRecipe's except that `mask` stays empty (its rows
-/// went to `sink`, which may be null); hash, stats, component count, fits and step reports are
+/// went to `sink`, which may be null, with the rows' sub-grid geometry); hash, stats, component count, fits and step reports are
 /// the same (a step's seconds are the time spent in its own stage). Throws as runRecipe, and
 /// InputError for the steps listed above and a slab depth < 1.
 RecipeResult runRecipeBySlabs(const Recipe& recipe, RecipeResolver& resolver,

@@ -16,6 +16,7 @@
 
 
 #include "atlas/core/mask.h"
+#include "atlas/core/mask_stats.h"
 #include "store/blob_store.h"
 #include "store/entry_query.h"
 #include "store/entry_record.h"
@@ -110,6 +111,14 @@ public:
     /// Throws InputError (metadata that breaks schema/entry.schema.json, a mask on another grid),
     /// NotFoundError (unknown source, dependency or part-of parent), ConflictError.
     VersionRecord commitMask(const CommitRequest& request, const Mask& mask);
+    /// Gives the rows of the mask to commit to `sink`, in order, and may complete the request
+    /// (the recipe's fits are known only once it runs).
+    using MaskRowsProducer = std::function<void(const MaskRowsSink& sink, CommitRequest& request)>;
+    /// commitMask for a mask never held whole (a recipe run by slabs): `produce` is called once,
+    /// after the request's own checks, and its rows are written to the blob leaf by leaf, hashed
+    /// and counted as they pass. UsageError unless it gives every row of the source's grid once,
+    /// in order. As commitMask otherwise; nothing is recorded when produce throws.
+    VersionRecord commitMaskRows(CommitRequest request, const MaskRowsProducer& produce);
     /// Records a group version: a part-of node without a mask.
     VersionRecord commitGroup(const CommitRequest& request);
     /// Deletes an entry by appending a tombstone version; earlier versions stay.
@@ -150,7 +159,14 @@ private:
                         const nlohmann::json& payload);
     SourceRecord readSource(int64_t id) const;
     void migrate();
-    VersionRecord appendVersion(const CommitRequest& request, VersionKind kind, const Mask* mask);
+    /// A mask's blob written to a temp file, with its hash and stats: what a commit adopts.
+    struct PreparedMask {
+        TempBlob blob;
+        std::string hash;
+        MaskStats stats;
+    };
+    VersionRecord appendVersion(const CommitRequest& request, VersionKind kind,
+                                std::optional<PreparedMask> mask);
     std::optional<VersionRecord> newestVersion(const std::string& entry) const;
 
     std::filesystem::path mDir;

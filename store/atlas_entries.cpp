@@ -7,6 +7,8 @@
 #include <algorithm>
 
 #include "atlas/core/error.h"
+#include "atlas/core/hash.h"
+#include "atlas/core/mask_stats.h"
 #include "atlas/core/json_schema.h"
 #include "atlas/core/mask_grid.h"
 #include "schema/json_schemas.h"
@@ -33,18 +35,56 @@ std::string dimsText(const Dims& d) {
     return std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" + std::to_string(d[2]);
 }
 
+std::map<std::string, std::string> maskBlobMetadata(const std::string& maskHash, const Dims& dims) {
+    return {{"cryoatlas.maskHash", maskHash}, {"cryoatlas.dims", dimsText(dims)}};
+}
+
 }  // namespace
 
 VersionRecord Atlas::commitMask(const CommitRequest& request, const Mask& mask) {
-    return appendVersion(request, VersionKind::Mask, &mask);
+    // Whatever the request states itself is checked before any work.
+    validateRequest(request, VersionKind::Mask);
+    const SourceRecord src = source(request.source);
+    if (mask.dims() != src.dims)
+        throw InputError("entry '" + request.entry + "': the mask is " + dimsText(mask.dims()) +
+                         " but source '" + src.name + "' is " + dimsText(src.dims));
+    Mask onSource = mask;
+    onSource.geometry() = src.geometry;
+    const std::string hash = hashMask(onSource);
+    PreparedMask prepared{mBlobs->newTemp(".vdb.zst"), hash, maskStats(onSource)};
+    writeMaskGrid(*gridFromMask(onSource), prepared.blob.path(), maskBlobMetadata(hash, src.dims));
+    return appendVersion(request, VersionKind::Mask, std::move(prepared));
+}
+
+VersionRecord Atlas::commitMaskRows(CommitRequest request, const MaskRowsProducer& produce) {
+    validateRequest(request, VersionKind::Mask);
+    const SourceRecord src = source(request.source);
+    MaskGridBuilder grid(src.dims, src.geometry);
+    MaskStatsBuilder stats;
+    Sha256 hash;
+    hash.update(maskHashHeader(src.dims));
+    produce(
+        [&](const Mask& rows, int64_t z0) {
+            grid.add(rows, z0);  // UsageError for rows out of order or of another x, y
+            hash.update(rows.words(), size_t(rows.wordCount()) * sizeof(uint64_t));
+            stats.add(rows, z0);
+        },
+        request);
+    const openvdb::MaskGrid::Ptr g = grid.finish();  // UsageError unless every row came
+    validateRequest(request, VersionKind::Mask);
+    if (request.source != src.name)
+        throw UsageError("a commit by rows cannot change its source from '" + src.name + "'");
+    PreparedMask prepared{mBlobs->newTemp(".vdb.zst"), hash.hex(), stats.finish(src.geometry)};
+    writeMaskGrid(*g, prepared.blob.path(), maskBlobMetadata(prepared.hash, src.dims));
+    return appendVersion(request, VersionKind::Mask, std::move(prepared));
 }
 
 VersionRecord Atlas::commitGroup(const CommitRequest& request) {
-    return appendVersion(request, VersionKind::Group, nullptr);
+    return appendVersion(request, VersionKind::Group, std::nullopt);
 }
 
 VersionRecord Atlas::removeEntry(const CommitRequest& request) {
-    return appendVersion(request, VersionKind::Tombstone, nullptr);
+    return appendVersion(request, VersionKind::Tombstone, std::nullopt);
 }
 
 void validateRequest(const CommitRequest& rq, VersionKind kind) {
@@ -56,28 +96,16 @@ void validateRequest(const CommitRequest& rq, VersionKind kind) {
         throw UsageError(what + " cannot be part of itself");
 }
 
-VersionRecord Atlas::appendVersion(const CommitRequest& rq, VersionKind kind, const Mask* mask) {
+VersionRecord Atlas::appendVersion(const CommitRequest& rq, VersionKind kind,
+                                   std::optional<PreparedMask> mask) {
     const std::string what = "entry '" + rq.entry + "'";
     // Whatever the request states itself is checked before any work.
     validateRequest(rq, kind);
 
-    std::optional<TempBlob> temp;
-    std::string maskHash;
-    MaskStats stats;
+    const std::string maskHash = mask ? mask->hash : std::string();
+    const MaskStats stats = mask ? mask->stats : MaskStats{};
     SourceRecord src;
-    if (kind == VersionKind::Mask) {
-        src = source(rq.source);
-        if (mask->dims() != src.dims)
-            throw InputError(what + ": the mask is " + dimsText(mask->dims()) + " but source '" +
-                             src.name + "' is " + dimsText(src.dims));
-        Mask onSource = *mask;
-        onSource.geometry() = src.geometry;
-        maskHash = hashMask(onSource);
-        stats = maskStats(onSource);
-        temp.emplace(mBlobs->newTemp(".vdb.zst"));
-        writeMaskGrid(*gridFromMask(onSource), temp->path(),
-                      {{"cryoatlas.maskHash", maskHash}, {"cryoatlas.dims", dimsText(src.dims)}});
-    }
+    if (kind == VersionKind::Mask) src = source(rq.source);
 
     Transaction tx(*mDb);
     const std::optional<VersionRecord> prev = newestVersion(rq.entry);
@@ -138,7 +166,7 @@ VersionRecord Atlas::appendVersion(const CommitRequest& rq, VersionKind kind, co
         if (st.step()) entryId = st.columnInt(0);
     }
     std::string blob;
-    if (temp) blob = mBlobs->adopt(*temp).hash;
+    if (mask) blob = mBlobs->adopt(mask->blob).hash;
 
     nlohmann::json payload = {{"version", newest + 1}, {"kind", versionKindName(kind)}};
     if (kind == VersionKind::Mask) payload["maskHash"] = maskHash;

@@ -41,6 +41,14 @@ TempBlob::~TempBlob() {
     if (mFd >= 0) ::close(mFd);  // releases the flock
 }
 
+std::filesystem::path BlobStore::tempDir() const {
+    const fs::path dir = mDir / "tmp";
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw IoError("cannot create " + dir.string() + ": " + ec.message());
+    return dir;
+}
+
 TempBlob BlobStore::newTemp(const std::string& suffix) const {
     static std::atomic<uint64_t> counter{0};
     const auto now = std::chrono::steady_clock::now().time_since_epoch().count();

@@ -60,6 +60,9 @@ public:
     /// Temp files whose writer is gone (no process holds their lock).
     std::vector<std::filesystem::path> abandonedTemps() const;
     const std::filesystem::path& dir() const { return mDir; }
+    /// objects/tmp/, created when absent: where temp blobs and scratch files go (same file
+    /// system as the blobs). Throws IoError.
+    std::filesystem::path tempDir() const;
 
 private:
     std::filesystem::path mDir;

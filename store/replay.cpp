@@ -16,7 +16,8 @@ using Key = std::pair<std::string, int64_t>;
 
 std::vector<ReplayOutcome> replay(const Atlas& atlas, const std::vector<VersionRef>& targets,
                                   const Recompute& recompute,
-                                  const std::function<void(const ReplayOutcome&)>& onOutcome) {
+                                  const std::function<void(const ReplayOutcome&)>& onOutcome,
+                                  const RecomputeHash& recomputeHash) {
     const std::vector<VersionRecord> all = atlas.allVersions();
     std::map<Key, const VersionRecord*> byKey;
     for (const VersionRecord& v : all) byKey[{v.entry, v.version}] = &v;
@@ -87,10 +88,19 @@ std::vector<ReplayOutcome> replay(const Atlas& atlas, const std::vector<VersionR
                                      formatVersionRef(d) + ", which its version does not list");
                 return it->second;
             };
-            Mask mask = recompute(o.version, deps);
-            o.recomputedHash = hashMask(mask);
+            const bool maskNeeded = dependents[k] > 0;
+            Mask mask;
+            if (recomputeHash && !maskNeeded) {
+                o.recomputedHash = recomputeHash(o.version, deps);
+            } else {
+                mask = recompute(o.version, deps);
+                o.recomputedHash = hashMask(mask);
+            }
             o.matched = o.recomputedHash == v.maskHash;
-            if (o.matched) {
+            if (!o.matched && mask.empty()) {
+                o.error = "the mask recomputed by slabs differs from the recorded one (replay "
+                          "on the whole volume for the voxels that differ)";
+            } else if (o.matched) {
                 // The stored mask is what every reader of the version gets: it must decode to
                 // the hash too. A damaged blob fails this version only; its dependents are
                 // computed from the recomputed mask.
@@ -108,7 +118,7 @@ std::vector<ReplayOutcome> replay(const Atlas& atlas, const std::vector<VersionR
                 o.added = delta.added;
                 o.removed = delta.removed;
             }
-            if (dependents[k] > 0) recomputed.emplace(k, std::move(mask));
+            if (maskNeeded) recomputed.emplace(k, std::move(mask));
         } catch (const CancelledError&) {
             throw;  // the requester stopped the replay: no outcome for this version
         } catch (const std::exception& e) {

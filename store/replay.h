@@ -32,12 +32,18 @@ struct ReplayOutcome {
 using DependencyMasks = std::function<const Mask&(const VersionRef& ref)>;
 /// Recomputes one mask version (its mask on its source's grid).
 using Recompute = std::function<Mask(const VersionRecord& version, const DependencyMasks& deps)>;
+/// Recomputes one mask version's hash only, its mask never held whole (a recipe run by slabs).
+using RecomputeHash =
+    std::function<std::string(const VersionRecord& version, const DependencyMasks& deps)>;
 
 /// Replays `targets` (all mask versions of the atlas when empty; NAME means every version of
 /// NAME, NAME@V one version) and their dependencies. `onOutcome` sees each result as it comes.
-/// Throws NotFoundError for an unknown target; recompute failures land in outcomes.
+/// Throws NotFoundError for an unknown target; recompute failures land in outcomes. With
+/// `recomputeHash`, the versions that no other replayed version depends on are recomputed by it
+/// instead (their masks are needed by nobody); a mismatch then reports no voxel difference.
 std::vector<ReplayOutcome> replay(const Atlas& atlas, const std::vector<VersionRef>& targets,
                                   const Recompute& recompute,
-                                  const std::function<void(const ReplayOutcome&)>& onOutcome = {});
+                                  const std::function<void(const ReplayOutcome&)>& onOutcome = {},
+                                  const RecomputeHash& recomputeHash = {});
 
 }  // namespace cryoatlas::store

@@ -12,6 +12,14 @@ const AnyVolume& AtlasResolver::source(const segment::SourceRef& ref) {
     return mSources->get(mAtlas, ref, mRehash);
 }
 
+std::unique_ptr<SlabReader> AtlasResolver::sourceSlabs(const segment::SourceRef& ref) {
+    const store::SourceRecord s = mAtlas.source(ref.name);
+    requirePinned(ref, s.contentHash);
+    std::unique_ptr<SlabReader> reader = openSource(mAtlas, s);
+    if (mRehash) requireSourceHash(s, *reader);
+    return reader;
+}
+
 Mask AtlasResolver::entryMask(const segment::EntryRef& ref) {
     if (mEntries) return mEntries(ref);
     const store::VersionRecord v = mAtlas.version({ref.name, ref.version});

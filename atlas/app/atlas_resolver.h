@@ -31,6 +31,9 @@ public:
         : mAtlas(atlas), mEntries(std::move(entries)), mRehash(rehashSources),
           mSources(sources ? std::move(sources) : std::make_shared<LoadedSources>()) {}
     const AnyVolume& source(const segment::SourceRef& ref) override;
+    /// The source's blob read in place by slabs, checked against the pinned hash (and, with
+    /// rehashSources, its voxels hashed as a whole first: one more pass over the blob).
+    std::unique_ptr<SlabReader> sourceSlabs(const segment::SourceRef& ref) override;
     Mask entryMask(const segment::EntryRef& ref) override;
     /// Re-reads the label file (interop/label_file.h), refusing it when its SHA-256 is not the
     /// recipe's or its grid is not the source's.

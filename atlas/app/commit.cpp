@@ -21,12 +21,38 @@ std::vector<store::VersionRef> dependencyVersions(const segment::Recipe& recipe)
     return out;
 }
 
+segment::SlabRunOptions slabRunOptions(const store::Atlas& atlas, int64_t depth,
+                                       const Execution& exec) {
+    segment::SlabRunOptions o;
+    o.slabDepth = depth;
+    o.scratchDir = atlas.blobs().tempDir();
+    o.progress = &exec.progress();
+    return o;
+}
+
 CommitOutcome commitRecipe(store::Atlas& atlas, segment::Recipe recipe, store::CommitRequest rq,
-                           const Execution& exec, AtlasResolver* shared) {
+                           const Execution& exec, AtlasResolver* shared, int64_t slabDepth) {
     const Stopwatch t0;
     store::validateRequest(rq, store::VersionKind::Mask);
     std::optional<AtlasResolver> own;
     AtlasResolver& resolver = shared ? *shared : own.emplace(atlas);
+    if (slabDepth > 0) {
+        rq.source = recipe.source.name;
+        const segment::SlabRunOptions options = slabRunOptions(atlas, slabDepth, exec);
+        CommitOutcome out;
+        out.version = exec.run([&] {
+            return atlas.commitMaskRows(rq, [&](const MaskRowsSink& sink, store::CommitRequest& req) {
+                const segment::RecipeResult r =
+                    segment::runRecipeBySlabs(recipe, resolver, sink, options);
+                exec.checkCancelled();
+                segment::recordFits(recipe, r);
+                req.recipe = segment::toJson(recipe);
+                req.dependencies = dependencyVersions(recipe);
+            });
+        });
+        out.seconds = t0.seconds();
+        return out;
+    }
     segment::RunOptions options;
     options.progress = &exec.progress();
     const segment::RecipeResult r =

@@ -8,6 +8,7 @@
 
 #include "atlas/app/execution.h"
 #include "segment/recipe.h"
+#include "segment/recipe_slabs.h"
 #include "store/atlas.h"
 
 namespace cryoatlas::app {
@@ -24,9 +25,17 @@ nlohmann::json toJson(const CommitOutcome& c);
 /// `request` carries the entry name, message and metadata; source, recipe and dependencies are
 /// filled from `recipe`. With `resolver`, several commits share what it loaded (the source
 /// volume, an imported label file); without, one is made for this commit. Runs in exec's arena;
-/// its progress counts the recipe's steps and may cancel before any is written.
+/// its progress counts the recipe's steps and may cancel before any is written. With
+/// `slabDepth` > 0 the recipe runs by z-slabs of that many slices (segment/recipe_slabs.h), its
+/// source read from the blob in place and its mask written to the blob leaf by leaf, never held
+/// whole (progress then counts slices); the version is the same.
 CommitOutcome commitRecipe(store::Atlas& atlas, segment::Recipe recipe, store::CommitRequest request,
-                           const Execution& exec, AtlasResolver* resolver = nullptr);
+                           const Execution& exec, AtlasResolver* resolver = nullptr,
+                           int64_t slabDepth = 0);
+
+/// A run by slabs of `depth` slices with the atlas's scratch directory and exec's progress.
+segment::SlabRunOptions slabRunOptions(const store::Atlas& atlas, int64_t depth,
+                                       const Execution& exec);
 
 /// The entries a recipe uses (segment::recipeDependencies) as the store names versions.
 std::vector<store::VersionRef> dependencyVersions(const segment::Recipe& recipe);

@@ -9,11 +9,19 @@
 #include <mutex>
 #include <string>
 
+#include "atlas/core/slab_reader.h"
 #include "atlas/core/volume.h"
 #include "segment/recipe.h"
 #include "store/atlas.h"
 
 namespace cryoatlas::app {
+
+/// InputError unless `contentHash` (the atlas's source's) is the one the recipe pins.
+void requirePinned(const segment::SourceRef& ref, const std::string& contentHash);
+/// VerificationError unless the source's voxels hash to its catalog's content hash: the volume
+/// in memory, or the reader's slabs streamed through the hash (64 MiB at a time).
+void requireSourceHash(const store::SourceRecord& source, const AnyVolume& volume);
+void requireSourceHash(const store::SourceRecord& source, SlabReader& reader);
 
 class LoadedSources {
 public:

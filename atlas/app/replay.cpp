@@ -1,6 +1,7 @@
 #include "atlas/app/replay.h"
 
 #include "atlas/app/atlas_resolver.h"
+#include "atlas/app/commit.h"
 #include "segment/recipe.h"
 #include "segment/recipe_runner.h"
 
@@ -27,7 +28,8 @@ nlohmann::json toJson(const ReplaySummary& s) {
 
 ReplaySummary replayAtlas(const store::Atlas& atlas, const std::vector<store::VersionRef>& targets,
                           const Execution& exec,
-                          const std::function<void(const store::ReplayOutcome&)>& onOutcome) {
+                          const std::function<void(const store::ReplayOutcome&)>& onOutcome,
+                          int64_t slabDepth) {
     const store::DependencyMasks* current = nullptr;
     AtlasResolver resolver(
         atlas, [&current](const segment::EntryRef& e) { return Mask((*current)({e.name, e.version})); },
@@ -38,12 +40,25 @@ ReplaySummary replayAtlas(const store::Atlas& atlas, const std::vector<store::Ve
         const segment::Recipe recipe = segment::recipeFromJson(v.recipe, "recipe of " + v.ref());
         return segment::runRecipe(recipe, resolver).mask;
     };
+    store::RecomputeHash bySlabs;
+    if (slabDepth > 0)
+        bySlabs = [&](const store::VersionRecord& v, const store::DependencyMasks& deps) {
+            exec.checkCancelled();
+            current = &deps;
+            const segment::Recipe recipe = segment::recipeFromJson(v.recipe, "recipe of " + v.ref());
+            segment::SlabRunOptions o = slabRunOptions(atlas, slabDepth, exec);
+            o.progress = nullptr;  // exec's progress counts versions
+            return segment::runRecipeBySlabs(recipe, resolver, nullptr, o).hash;
+        };
     ReplaySummary s;
     s.outcomes = exec.run([&] {
-        return store::replay(atlas, targets, recompute, [&](const store::ReplayOutcome& r) {
-            exec.progress().advance();
-            if (onOutcome) onOutcome(r);
-        });
+        return store::replay(
+            atlas, targets, recompute,
+            [&](const store::ReplayOutcome& r) {
+                exec.progress().advance();
+                if (onOutcome) onOutcome(r);
+            },
+            bySlabs);
     });
     for (const auto& r : s.outcomes) {
         ++s.total;

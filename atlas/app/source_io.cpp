@@ -114,6 +114,44 @@ void requireCatalogShape(const store::SourceRecord& source, VoxelType type, cons
                                 formatDims(source.dims));
 }
 
+namespace {
+
+/// The blob's reader with the catalog's geometry, its read errors told as a damaged blob.
+class SourceBlobReader final : public SlabReader {
+public:
+    SourceBlobReader(std::unique_ptr<SlabReader> blob, const store::SourceRecord& source)
+        : mBlob(std::move(blob)), mName(source.name), mGeometry(source.geometry) {}
+    VoxelType type() const override { return mBlob->type(); }
+    const Dims& dims() const override { return mBlob->dims(); }
+    Geometry geometry() const override { return mGeometry; }
+    void read(int64_t z0, AnyVolume& slab, Progress& progress, bool threaded) override {
+        try {
+            mBlob->read(z0, slab, progress, threaded);
+        } catch (const InputError& e) {
+            throw VerificationError("source '" + mName + "': its blob is damaged: " + e.what());
+        }
+    }
+
+private:
+    std::unique_ptr<SlabReader> mBlob;
+    std::string mName;
+    Geometry mGeometry;
+};
+
+}  // namespace
+
+std::unique_ptr<SlabReader> openSource(const store::Atlas& atlas, const store::SourceRecord& source) {
+    const auto path = atlas.blobs().existingPath(source.blob, "source '" + source.name + "'");
+    std::unique_ptr<SlabReader> blob;
+    try {
+        blob = ingest::openNrrd(path);
+    } catch (const InputError& e) {
+        throw VerificationError("source '" + source.name + "': its blob is damaged: " + e.what());
+    }
+    requireCatalogShape(source, blob->type(), blob->dims());
+    return std::make_unique<SourceBlobReader>(std::move(blob), source);
+}
+
 AnyVolume loadSource(const store::Atlas& atlas, const store::SourceRecord& source) {
     const auto path = atlas.blobs().existingPath(source.blob, "source '" + source.name + "'");
     AnyVolume v;

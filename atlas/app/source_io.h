@@ -8,6 +8,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -43,6 +44,11 @@ store::SourceRecord storeSource(store::Atlas& atlas, const std::string& name,
 
 /// VerificationError unless a source's blob holds the voxel type and dims its catalog row says.
 void requireCatalogShape(const store::SourceRecord& source, VoxelType type, const Dims& dims);
+
+/// A source's voxels read by z-slabs from its blob in place (a recipe run by slabs), with the
+/// catalog's geometry. Throws VerificationError when the blob is missing, does not match the
+/// catalog row, or a slab of it cannot be read.
+std::unique_ptr<SlabReader> openSource(const store::Atlas& atlas, const store::SourceRecord& source);
 
 /// Loads a source's voxels from its blob, with the catalog's geometry (including registration).
 /// Throws VerificationError when the blob is missing or does not match the catalog row.

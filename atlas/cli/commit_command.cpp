@@ -1,7 +1,7 @@
 // Recording entry versions: commit (a mask from a recipe), group (a part-of node) and rm (a
 // tombstone).
 // cryoatlas commit ATLAS --recipe R.json --name NAME [--ontology ID] [--parent NAME] [--tag T...]
-//                  [-m MSG] [--expect-version V]
+//                  [-m MSG] [--expect-version V] [--slabs N]
 // Runs the recipe against the atlas's sources (and the entries it uses, at their pinned
 // versions), then records the mask as a new immutable version of NAME. The recipe is stored with
 // the ellipsoids its outlines gave, so a replay checks the fit as well as the mask.
@@ -17,12 +17,14 @@ namespace {
 
 struct CommitOptions : EntryOptions {
     std::string recipe;
+    int64_t slabs = 0;
 };
 
 void run(const CommitOptions& o, Context& ctx) {
     const segment::Recipe recipe = segment::readRecipe(o.recipe);
     store::Atlas atlas = store::Atlas::open(o.atlas);
-    const app::CommitOutcome c = app::commitRecipe(atlas, recipe, o.request(), ctx.execution());
+    const app::CommitOutcome c =
+        app::commitRecipe(atlas, recipe, o.request(), ctx.execution(), nullptr, o.slabs);
     char tail[96];
     std::snprintf(tail, sizeof tail, "\n  hash %s, %.0f ms", c.version.maskHash.substr(0, 16).c_str(),
                   c.seconds * 1e3);
@@ -35,6 +37,10 @@ void addCommitCommand(CLI::App& app, Context& ctx) {
     auto o = std::make_shared<CommitOptions>();
     auto* cmd = app.add_subcommand("commit", "run a recipe and record its mask as a new version");
     cmd->add_option("--recipe", o->recipe, "recipe JSON (schema/recipe.schema.json)")->required();
+    cmd->add_option("--slabs", o->slabs,
+                    "run by z-slabs of N slices, the source read in place and the mask never held "
+                    "whole (sources larger than memory); the version is the same")
+        ->check(CLI::Range(int64_t(1), int64_t(1) << 20));
     addEntryOptions(*cmd, *o, true, false);
     addCommonOptions(*cmd, ctx, true);
     cmd->callback([o, &ctx] { run(*o, ctx); });

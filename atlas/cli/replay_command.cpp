@@ -1,4 +1,4 @@
-// cryoatlas replay ATLAS [NAME[@V]...] [--threads N]
+// cryoatlas replay ATLAS [NAME[@V]...] [--threads N] [--slabs N]
 // Recomputes entry versions (all of them by default) from the raw sources, whose voxels are
 // hashed again, and their recorded recipes, including the entries they use at their pinned
 // versions, and compares each mask's hash with the recorded one. Every mismatch is reported with
@@ -37,12 +37,17 @@ void addReplayCommand(CLI::App& app, Context& ctx) {
     struct Options {
         std::string atlas;
         std::vector<std::string> refs;
+        int64_t slabs = 0;
     };
     auto o = std::make_shared<Options>();
     auto* cmd = app.add_subcommand(
         "replay", "recompute entry versions from the raw data and check them bit for bit");
     cmd->add_option("atlas", o->atlas, "atlas directory")->required();
     cmd->add_option("entries", o->refs, "NAME (all its versions) or NAME@V; default: everything");
+    cmd->add_option("--slabs", o->slabs,
+                    "recompute by z-slabs of N slices (sources larger than memory): the versions "
+                    "no other one depends on are never held whole")
+        ->check(CLI::Range(int64_t(1), int64_t(1) << 20));
     addCommonOptions(*cmd, ctx, true);
     cmd->callback([o, &ctx] {
         const store::Atlas atlas = store::Atlas::openForReading(o->atlas);
@@ -51,7 +56,7 @@ void addReplayCommand(CLI::App& app, Context& ctx) {
         const app::ReplaySummary s =
             app::replayAtlas(atlas, targets, ctx.execution(), [&](const store::ReplayOutcome& r) {
                 if (!ctx.json) ctx.info(outcomeLine(r));
-            });
+            }, o->slabs);
         nlohmann::json doc = app::toJson(s);
         doc["atlas"] = o->atlas;
         ctx.result(doc, "replayed " + std::to_string(s.total) + " version(s): " +

@@ -10,6 +10,7 @@
 
 #include <bit>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <type_traits>
@@ -85,6 +86,10 @@ private:
     Geometry mGeometry;
     std::vector<uint64_t, UninitialisedAllocator<uint64_t>> mWords;
 };
+
+/// Receives a mask's rows in order, as masks of (dims.x, dims.y, depth) voxels starting at row
+/// z0 (a mask produced slab by slab, never held whole).
+using MaskRowsSink = std::function<void(const Mask& rows, int64_t z0)>;
 
 /// How `after` differs from `before` (same dims): voxels set only in after, only in before, and
 /// in both. One popcount pass over the words. UsageError when the dims differ.

@@ -325,6 +325,47 @@ TEST_F(CliTest, PhantomIntoAnAtlasIsTheSlicesPhantomAsASource) {
         dir.path());
 }
 
+TEST_F(CliTest, CommitAndReplayBySlabsGiveTheWholeRunsVersion) {
+    // The example recipes pin the default phantom, which phantom --into writes as source rgb.
+    ASSERT_EQ(runCli("phantom --into " + a() + "--quiet", dir.path()).status, 0);
+    const fs::path examples = fs::path(CRYOATLAS_SOURCE_DIR) / "examples" / "phantom";
+    auto recipe = [&](const std::string& name) {
+        return "--recipe '" + (examples / (name + ".recipe.json")).string() + "' ";
+    };
+    auto show = [&](const std::string& ref) {
+        auto r = runCli("show " + a() + ref + " --json", dir.path());
+        EXPECT_EQ(r.status, 0) << r.err;
+        return nlohmann::json::parse(r.out);
+    };
+    ASSERT_EQ(runCli("commit " + a() + recipe("fat") + "--name fat --quiet", dir.path()).status, 0);
+    for (const std::string name : {"liver", "skin"}) {
+        SCOPED_TRACE(name);
+        auto whole = runCli("commit " + a() + recipe(name) + "--name " + name + " --quiet", dir.path());
+        ASSERT_EQ(whole.status, 0) << whole.err;
+        auto slabs = runCli("commit " + a() + recipe(name) + "--name " + name + "_by_slabs --slabs 5 --json",
+                            dir.path());
+        ASSERT_EQ(slabs.status, 0) << slabs.err;
+        const nlohmann::json w = show(name), s = show(name + "_by_slabs");
+        EXPECT_EQ(s["maskHash"], w["maskHash"]);
+        EXPECT_EQ(s["blob"], w["blob"]) << "the grid built by slabs is the canonical one";
+        EXPECT_EQ(s["statistics"], w["statistics"]);
+        EXPECT_GT(s["statistics"]["voxels"].get<int64_t>(), 1000);
+        EXPECT_EQ(s["recipe"], w["recipe"]) << "the same fits are recorded";
+    }
+    auto replay = runCli("replay " + a() + "liver skin_by_slabs --slabs 3 --json", dir.path());
+    ASSERT_EQ(replay.status, 0) << replay.err;
+    const nlohmann::json r = nlohmann::json::parse(replay.out);
+    EXPECT_EQ(r["mismatched"], 0);
+    EXPECT_GE(r["matched"].get<int>(), 3);  // liver, skin_by_slabs and the fat it uses
+
+    expectRefusedLeavingTheAtlas(
+        atlas,
+        {"commit " + a() + recipe("liver") + "--name l2 --slabs 0",
+         "commit " + a() + recipe("liver") + "--name l2 --slabs x",
+         "replay " + a() + "liver --slabs -2"},
+        dir.path());
+}
+
 TEST_F(CliTest, ADownsampledSourceRecordsItsFullResolutionSourceWhoseSlicesARecipeOutlines) {
     auto ph = runCli("phantom '" + (dir / "p").string() + "' --size 96,96,48 --quiet", dir.path());
     ASSERT_EQ(ph.status, 0) << ph.err;
