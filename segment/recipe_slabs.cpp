@@ -166,15 +166,21 @@ public:
 protected:
     Mask compute(int64_t z0, int64_t z1) override {
         Mask out = before(z0, z1);
-        if (!mSlab || dimsOf(*mSlab)[2] != z1 - z0)
-            mSlab = makeVolume(mSource.type(), {mCtx.dims[0], mCtx.dims[1], z1 - z0});
-        mSource.read(z0, *mSlab, Progress::none(), mCtx.threaded);
-        geometryOf(*mSlab) = mCtx.rowsGeometry(z0);
         std::optional<VoxelBox> within = mWithin;
         if (within) {
             within->begin[2] = std::clamp<int64_t>(within->begin[2] - z0, 0, z1 - z0);
             within->end[2] = std::clamp<int64_t>(within->end[2] - z0, within->begin[2], z1 - z0);
+            // Rows that the region after this step clears need no source voxel at all.
+            if (within->empty()) {
+                if (mSpec.mode == CombineMode::Replace || mSpec.mode == CombineMode::Intersect)
+                    return mCtx.emptyRows(z0, z1);
+                return out;
+            }
         }
+        if (!mSlab || dimsOf(*mSlab)[2] != z1 - z0)
+            mSlab = makeVolume(mSource.type(), {mCtx.dims[0], mCtx.dims[1], z1 - z0});
+        mSource.read(z0, *mSlab, Progress::none(), mCtx.threaded);
+        geometryOf(*mSlab) = mCtx.rowsGeometry(z0);
         Mask c = mSpec.kind == ClassifyStep::Kind::Ellipsoids
                      ? classify(std::get<Volume<Rgb8>>(*mSlab), mSet, mSpec.method, within,
                                 mCtx.threaded)

@@ -38,7 +38,20 @@ ReplaySummary replayAtlas(const store::Atlas& atlas, const std::vector<store::Ve
         exec.checkCancelled();
         current = &deps;
         const segment::Recipe recipe = segment::recipeFromJson(v.recipe, "recipe of " + v.ref());
-        return segment::runRecipe(recipe, resolver).mask;
+        if (slabDepth == 0) return segment::runRecipe(recipe, resolver).mask;
+        // A mask that a later version uses, put together from its slabs: the source is still
+        // read by slabs, never whole.
+        const store::SourceRecord src = atlas.source(recipe.source.name);
+        Mask mask(src.dims, src.geometry);
+        segment::SlabRunOptions o = slabRunOptions(atlas, slabDepth, exec);
+        o.progress = nullptr;  // exec's progress counts versions
+        segment::runRecipeBySlabs(
+            recipe, resolver,
+            [&](const Mask& rows, int64_t z0) {
+                std::copy(rows.words(), rows.words() + rows.wordCount(), mask.row(0, z0));
+            },
+            o);
+        return mask;
     };
     store::RecomputeHash bySlabs;
     if (slabDepth > 0)

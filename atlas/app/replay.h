@@ -23,8 +23,9 @@ nlohmann::json toJson(const ReplaySummary& s);
 
 /// Replays `targets` (everything when empty) in exec's arena; `onOutcome` sees each version as
 /// it is done (exec's progress counts them, and a cancel stops before the next one). Throws
-/// NotFoundError for an unknown target. With `slabDepth` > 0, the versions whose masks no other
-/// replayed version needs run by z-slabs of that many slices (their masks never held whole).
+/// NotFoundError for an unknown target. With `slabDepth` > 0, recipes run by z-slabs of that
+/// many slices, their sources read in place; the masks that no other replayed version needs are
+/// never held whole.
 ReplaySummary replayAtlas(const store::Atlas& atlas, const std::vector<store::VersionRef>& targets,
                           const Execution& exec,
                           const std::function<void(const store::ReplayOutcome&)>& onOutcome = {},
