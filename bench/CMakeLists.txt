@@ -47,5 +47,10 @@ add_dependencies(bench_server cryoatlas)
 # Out of core: the full-resolution Visible Human's grid as a phantom into an atlas, and .raw
 # slices of it ingested, each as a whole process, against the disk's direct read bandwidth.
 cryoatlas_bench(scale cryoatlas::app)
+# Blosc (libblosc-dev, which OpenVDB depends on) and zstd for the bricked layout it compares.
+find_path(BLOSC_INCLUDE_DIR blosc.h REQUIRED)
+find_library(BLOSC_LIBRARY blosc REQUIRED)
+target_include_directories(bench_scale PRIVATE ${BLOSC_INCLUDE_DIR})
+target_link_libraries(bench_scale PRIVATE ${BLOSC_LIBRARY} zstd::libzstd_shared)
 target_compile_definitions(bench_scale PRIVATE CRYOATLAS_BINARY="$<TARGET_FILE:cryoatlas>")
 add_dependencies(bench_scale cryoatlas)

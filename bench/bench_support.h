@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <string>
 #include <functional>
 #include <optional>
 #include <utility>
@@ -14,6 +16,17 @@
 namespace cryoatlas::bench {
 
 /// The median (mean of the two middle values for an even count; 0 when empty).
+/// Bytes this process has had the kernel fetch from the disk so far (read_bytes of
+/// /proc/self/io): what a read past the page cache cost. -1 when unknown.
+inline int64_t readBytesSoFar() {
+    std::ifstream f("/proc/self/io");
+    std::string key;
+    int64_t value = 0;
+    while (f >> key >> value)
+        if (key == "read_bytes:") return value;
+    return -1;
+}
+
 inline double median(std::vector<double> t) {
     if (t.empty()) return 0.0;
     std::sort(t.begin(), t.end());

@@ -11,6 +11,17 @@
 // what the kernel fetched from the disk, beside the 8^3 bricks the samples touched). Since ingest writes as many
 // bytes as it reads, it is also shown beside a durable plain copy of the same slices (cat into
 // one file, then sync): on disks that write slower than they read, that is its real bound.
+// Then the layout (brick_layout.h): the raw blob against 64^3 bricks compressed with zstd or
+// Blosc, over the z range the render touched, on the two access patterns that read sources: a
+// sweep by slabs (classification, recipes by slabs) and the render's bricks.
+// Then a 6-step recipe by slabs (`commit --slabs`) on the whole phantom, inside a memory cgroup
+// of 6 GiB (cgroup v1 or v2, made by the benchmark when it may; else it says so and runs
+// without): the liver's colour class (examples/phantom/liver.recipe.json's outlines scaled to
+// this grid), open, the largest component, 3-D holes, close, and minus another entry (the same
+// colour in a box at the centre, committed first); the source's blob evicted from the page cache
+// first, so its one pass over the source is read from the disk. Goals: its rate over the source
+// >= 50% of the read bound, RssAnon <= 4 GiB inside the 6 GiB, and `replay --slabs` of the entry
+// giving the same hash.
 // It needs about 1.1 x the blob plus the .raw slices of disk under DIR; it says so and stops
 // cleanly when there is not enough.
 //   bench_scale [--size X,Y,Z] [--ingest-slices N] [--dir DIR] [--threads N] [--keep]
@@ -32,10 +43,13 @@
 #include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "atlas/app/source_views.h"
 #include "atlas/core/image_file.h"
 #include "atlas/core/mask_grid.h"
 #include "bench_support.h"
+#include "brick_layout.h"
 #include "render/image_output.h"
 #include "render/ray_caster.h"
 #include "store/atlas.h"
@@ -124,18 +138,10 @@ fs::path largestFile(const fs::path& dir) {
     return best;
 }
 
-int64_t readBytesSoFar() {
-    std::ifstream f("/proc/self/io");
-    std::string key;
-    int64_t value = 0;
-    while (f >> key >> value)
-        if (key == "read_bytes:") return value;
-    return -1;
-}
-
 struct OrganRender {
     double seconds = 0;
     int64_t diskBytes = 0, touchedBytes = 0, sourceBytes = 0, hits = 0;
+    std::vector<cryoatlas::Dims> touched;  ///< the 8^3 bricks its samples read
 };
 
 // The liver rendered alone at 1024^2 from the atlas's mapped blob, as `render` does.
@@ -163,17 +169,70 @@ OrganRender renderOrgan(const fs::path& atlasDir, const fs::path& truthFile, con
     ::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
     ::close(fd);
     OrganRender r;
-    const int64_t before = readBytesSoFar();
+    const int64_t before = cryoatlas::bench::readBytesSoFar();
     const auto t0 = std::chrono::steady_clock::now();
     const auto result = cryoatlas::render::renderScene(scene, {e});
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    r.diskBytes = readBytesSoFar() - before;
+    r.diskBytes = cryoatlas::bench::readBytesSoFar() - before;
     r.touchedBytes = field->bytesTouched();
+    r.touched = field->touchedBricks();
     r.sourceBytes = field->bytes();
     r.hits = result.stats.hits;
     cryoatlas::render::writeRender(result.image, png, {});
     return r;
 }
+
+// A memory cgroup limited to `bytes`, for the children run in it; empty when this process may
+// not make one (no root, no memory controller).
+struct MemoryCgroup {
+    fs::path dir;
+    bool v2 = false;
+    explicit MemoryCgroup(uint64_t bytes) {
+        const std::string name = "cryoatlas-bench-" + std::to_string(::getpid());
+        for (const auto& [root, isV2] : {std::pair<fs::path, bool>{"/sys/fs/cgroup/memory", false},
+                                         {"/sys/fs/cgroup", true}}) {
+            std::error_code ec;
+            const fs::path d = root / name;
+            if (!fs::exists(root / (isV2 ? "cgroup.controllers" : "memory.limit_in_bytes")) ||
+                !fs::create_directory(d, ec))
+                continue;
+            std::ofstream(d / (isV2 ? "memory.max" : "memory.limit_in_bytes")) << bytes;
+            dir = d;
+            v2 = isV2;
+            return;
+        }
+    }
+    ~MemoryCgroup() {
+        if (!dir.empty()) ::rmdir(dir.c_str());
+    }
+    // The shell prefix that moves a command into the cgroup.
+    std::string enter() const {
+        return dir.empty() ? "" : "echo $$ > '" + (dir / "cgroup.procs").string() + "' && exec ";
+    }
+    // The cgroup's peak memory (page cache included), -1 when unknown.
+    int64_t peakBytes() const {
+        std::ifstream f(dir / (v2 ? "memory.peak" : "memory.max_usage_in_bytes"));
+        int64_t v = -1;
+        f >> v;
+        return v;
+    }
+};
+
+// examples/phantom/liver.recipe.json's colour class with its outlines scaled from the default
+// 192 x 192 x 128 phantom to `size` (the field of view is the same).
+nlohmann::json scaledLiverClass(const int64_t size[3]) {
+    std::ifstream f(std::string(CRYOATLAS_SOURCE_DIR) + "/examples/phantom/liver.recipe.json");
+    nlohmann::json classify = nlohmann::json::parse(f)["steps"][0];
+    const double s[3] = {double(size[0]) / 192, double(size[1]) / 192, double(size[2]) / 128};
+    for (auto& o : classify["ellipsoids"]["classes"][0]["outlines"]) {
+        o["slice"] = std::llround((o["slice"].get<double>() + 0.5) * s[2] - 0.5);
+        for (auto& p : o["polygon"])
+            p = {(p[0].get<double>() + 0.5) * s[0] - 0.5, (p[1].get<double>() + 0.5) * s[1] - 0.5};
+    }
+    return classify;
+}
+
+void writeJson(const fs::path& path, const nlohmann::json& doc) { std::ofstream(path) << doc.dump(1); }
 
 void row(const char* what, double mbps, double boundMbps, const char* goal) {
     const double ratio = mbps / boundMbps;
@@ -217,7 +276,8 @@ int main(int argc, char** argv) {
     const uint64_t sliceBytes = uint64_t(size[0] * size[1]) * 3;
     const uint64_t blobBytes = sliceBytes * uint64_t(size[2]);
     const uint64_t rawBytes = sliceBytes * uint64_t(ingestSlices);
-    const uint64_t need = blobBytes + blobBytes / 10 + 2 * rawBytes + (uint64_t(1) << 30);
+    // The blob, the .raw slices and their copy, then one bricked copy of up to 2/5 of the blob.
+    const uint64_t need = blobBytes + blobBytes / 2 + 2 * rawBytes + (uint64_t(1) << 30);
     const unsigned cores = std::thread::hardware_concurrency();
     std::printf("bench_scale: phantom %lldx%lldx%lld RGB (%.1f GB), %s, %u cores, threads %s\n",
                 static_cast<long long>(size[0]), static_cast<long long>(size[1]),
@@ -325,6 +385,103 @@ int main(int argc, char** argv) {
     const OrganRender organ =
         renderOrgan(atlas, dir / "truth.vdb", blob, dir / "liver.png");
 
+    // 5. The layout: the raw blob against 64^3 bricks compressed with zstd or Blosc, over the
+    // z range of the slices the render touched (so that one bricked copy fits beside the blob),
+    // one codec at a time.
+    fs::remove_all(raw);
+    namespace cb = cryoatlas::bench;
+    int64_t tz0 = size[2], tz1 = 0;
+    for (const cryoatlas::Dims& t : organ.touched) {
+        tz0 = std::min(tz0, t[2] * 8);
+        tz1 = std::max(tz1, t[2] * 8 + 8);
+    }
+    const int64_t brick = 64;
+    tz0 = tz0 / brick * brick;
+    tz1 = std::min({size[2], tz1, tz0 + std::max<int64_t>(brick, size[2] * 2 / 5)});
+    const cryoatlas::Dims sub{size[0], size[1], tz1 - tz0};
+    const uint64_t subAt = (blobFile - blobBytes) + uint64_t(tz0) * sliceBytes;
+    const uint64_t subBytes = sliceBytes * uint64_t(sub[2]);
+    std::vector<cryoatlas::Dims> subTouched;
+    for (cryoatlas::Dims t : organ.touched)
+        if (t[2] * 8 >= tz0 && t[2] * 8 < tz1) {
+            t[2] -= tz0 / 8;
+            subTouched.push_back(t);
+        }
+    struct Layout {
+        std::string name;
+        uint64_t bytes = 0;
+        double writeSeconds = 0, sweepSeconds = 0;
+        cb::BrickFetch fetch;
+    };
+    std::vector<Layout> layouts;
+    layouts.push_back({"raw z-slabs (the blob as it is, memory-mapped for renders)", subBytes, 0,
+                       cb::sweepRaw(blob, subAt, sub, brick), cb::fetchRawBricks(blob, subAt, sub, subTouched)});
+    for (cb::BrickCodec codec : {cb::BrickCodec::Zstd, cb::BrickCodec::Blosc}) {
+        const fs::path file = dir / "bricks.bin";
+        const cb::BrickFile f = cb::writeBricks(blob, subAt, sub, brick, codec, file);
+        layouts.push_back({std::string("64^3 bricks, ") + cb::codecName(codec), f.bytes, f.writeSeconds,
+                           cb::sweepBricks(f), cb::fetchBricks(f, subTouched)});
+        fs::remove(file);
+    }
+
+    // 6. The 6-step recipe by slabs, in a 6 GiB memory cgroup, from the evicted blob.
+    const std::string sourceHash = [&] {
+        std::FILE* p = ::popen((bin + " info '" + atlas.string() + "' --json").c_str(), "r");
+        std::string out;
+        char buf[4096];
+        for (size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+        ::pclose(p);
+        return nlohmann::json::parse(out)["sources"][0]["contentHash"].get<std::string>();
+    }();
+    const nlohmann::json colour = scaledLiverClass(size);
+    const nlohmann::json source = {{"name", "rgb"}, {"hash", sourceHash}};
+    writeJson(dir / "box.recipe.json",
+              {{"format", "cryoatlas-recipe-2"}, {"object", "box"}, {"source", source},
+               {"steps",
+                {colour,
+                 {{"op", "region"},
+                  {"box", {{"min", {size[0] / 3, size[1] / 3, size[2] / 3}},
+                           {"max", {size[0] / 2, size[1] / 2, size[2] / 3 + size[2] / 10}}}}},
+                 {{"op", "dilate"}, {"radius", 1}}}}});
+    writeJson(dir / "six.recipe.json",
+              {{"format", "cryoatlas-recipe-2"}, {"object", "liver colour"}, {"source", source},
+               {"steps",
+                {colour,
+                 {{"op", "open"}, {"radius", 1}},
+                 {{"op", "components"}, {"connectivity", 6}, {"select", "largest"}},
+                 {{"op", "fill-holes"}},
+                 {{"op", "close"}, {"radius", 1}},
+                 {{"op", "logical"}, {"operation", "subtract"}, {"entry", {{"name", "box"}, {"version", 1}}}}}}});
+    const std::string slabs = "64";
+    if (runChild({bin, "commit", atlas.string(), "--recipe", (dir / "box.recipe.json").string(),
+                  "--name", "box", "--slabs", slabs, "--threads", threads, "--quiet"})
+            .status != 0) {
+        std::fprintf(stderr, "bench_scale: commit of the box failed\n");
+        return 1;
+    }
+    MemoryCgroup cgroup(uint64_t(6) << 30);
+    const auto evictBlob = [&] {
+        const int fd = ::open(blob.c_str(), O_RDONLY);
+        ::posix_fadvise(fd, 0, 0, POSIX_FADV_DONTNEED);
+        ::close(fd);
+    };
+    evictBlob();
+    const Run six = runChild({"/bin/sh", "-c",
+                              cgroup.enter() + "'" + bin + "' commit '" + atlas.string() +
+                                  "' --recipe '" + (dir / "six.recipe.json").string() +
+                                  "' --name liver-colour --slabs " + slabs + " --threads " + threads +
+                                  " --quiet"});
+    const int64_t cgroupPeak = cgroup.peakBytes();
+    if (six.status != 0) {
+        std::fprintf(stderr, "bench_scale: the 6-step recipe by slabs failed (%d)\n", six.status);
+        return 1;
+    }
+    evictBlob();
+    const Run rep = runChild({"/bin/sh", "-c",
+                              cgroup.enter() + "'" + bin + "' replay '" + atlas.string() +
+                                  "' liver-colour --slabs " + slabs + " --threads " + threads +
+                                  " --quiet"});
+
     const double genMbps = double(blobBytes) / 1e6 / gen.seconds;
     std::printf("\n| figure | ours | bound: dd iflag=direct of the blob | ratio | goal |\n"
                 "|---|---|---|---|---|\n");
@@ -347,6 +504,25 @@ int main(int argc, char** argv) {
     std::printf("| 8^3 bricks the samples touched | %.1f MB | %.3f%% | |\n",
                 double(organ.touchedBytes) / 1e6,
                 100.0 * double(organ.touchedBytes) / double(organ.sourceBytes));
+    std::printf("\n| recipe by slabs | ours | bound: dd iflag=direct of the blob | ratio | goal |\n"
+                "|---|---|---|---|---|\n");
+    std::snprintf(what, sizeof what,
+                  "6-step recipe by slabs of %s slices (`commit --slabs`), over the %.1f GB source (%.1f s)",
+                  slabs.c_str(), double(blobBytes) / 1e9, six.seconds);
+    row(what, double(blobBytes) / 1e6 / six.seconds, readMbps, ">= 50%");
+    std::printf("| its replay by slabs (`replay --slabs`; rehashes the source, then runs the recipe "
+                "and the entry it uses) | %.1f s | | | same hash (%s) |\n",
+                rep.seconds, rep.status == 0 ? "met" : "missed");
+    std::printf("\n| source layout, slices %lld .. %lld (%.1f GB, the render's z range), cache evicted | "
+                "bytes on disk | write | sweep by 64-slice slabs | the render's bricks: read from the disk | their fetch |\n"
+                "|---|---|---|---|---|---|\n",
+                static_cast<long long>(tz0), static_cast<long long>(tz1), double(subBytes) / 1e9);
+    for (const Layout& l : layouts)
+        std::printf("| %s | %.2f GB (%.2f) | %s | %.0f MB/s | %.1f MB (%lld bricks) | %.2f s |\n", l.name.c_str(),
+                    double(l.bytes) / 1e9, double(l.bytes) / double(subBytes),
+                    l.writeSeconds > 0 ? (std::to_string(int(double(subBytes) / 1e6 / l.writeSeconds)) + " MB/s").c_str() : "",
+                    double(subBytes) / 1e6 / l.sweepSeconds, double(l.fetch.bytes) / 1e6,
+                    static_cast<long long>(l.fetch.bricks), l.fetch.seconds);
     std::printf("\n| process | peak RssAnon | peak RSS (VmHWM) | goal RssAnon |\n|---|---|---|---|\n");
     std::printf("| `phantom --into` | %.0f MiB | %.0f MiB | <= 4096 MiB (%s) |\n",
                 double(gen.peakAnonKiB) / 1024, double(gen.peakRssKiB) / 1024,
@@ -354,6 +530,17 @@ int main(int argc, char** argv) {
     std::printf("| `ingest` | %.0f MiB | %.0f MiB | <= 4096 MiB (%s) |\n",
                 double(ing.peakAnonKiB) / 1024, double(ing.peakRssKiB) / 1024,
                 ing.peakAnonKiB <= 4 * 1024 * 1024 ? "met" : "missed");
+    std::printf("| 6-step `commit --slabs` | %.0f MiB | %.0f MiB | <= 4096 MiB (%s) |\n",
+                double(six.peakAnonKiB) / 1024, double(six.peakRssKiB) / 1024,
+                six.peakAnonKiB <= 4 * 1024 * 1024 ? "met" : "missed");
+    std::printf("| its `replay --slabs` | %.0f MiB | %.0f MiB | <= 4096 MiB (%s) |\n",
+                double(rep.peakAnonKiB) / 1024, double(rep.peakRssKiB) / 1024,
+                rep.peakAnonKiB <= 4 * 1024 * 1024 ? "met" : "missed");
+    if (cgroup.dir.empty())
+        std::printf("(no memory cgroup could be made here: the recipe ran without the 6 GiB limit)\n");
+    else
+        std::printf("(both inside a 6 GiB memory cgroup, %s; its peak, page cache included: %.0f MiB)\n",
+                    cgroup.v2 ? "v2" : "v1", double(cgroupPeak) / (1 << 20));
     std::printf("(dd read %.1f GB in %.1f s; the blob is %.1f GB, the volume %.1f GB)\n",
                 double(blobFile) / 1e9, dd.seconds, double(blobFile) / 1e9, double(blobBytes) / 1e9);
     if (!keep) fs::remove_all(dir);

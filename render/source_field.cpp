@@ -168,6 +168,16 @@ int64_t SourceField::bricksTouched() const {
     return n;
 }
 
+std::vector<Dims> SourceField::touchedBricks() const {
+    std::vector<Dims> out;
+    for (int64_t i = 0; i < mTouchedWords; ++i)
+        for (uint64_t w = mTouched[i].load(std::memory_order_relaxed); w; w &= w - 1) {
+            const int64_t b = 64 * i + std::countr_zero(w);
+            out.push_back({b % mBricks[0], (b / mBricks[0]) % mBricks[1], b / (mBricks[0] * mBricks[1])});
+        }
+    return out;
+}
+
 int64_t SourceField::bytesTouched() const {
     return bricksTouched() * 512 * int64_t(voxelBytes(mType));
 }

@@ -53,6 +53,8 @@ public:
     /// have read).
     int64_t bricksTouched() const;
     int64_t bytesTouched() const;
+    /// The 8^3 bricks sampled so far, as brick coordinates (x, y, z index / 8), in brick order.
+    std::vector<Dims> touchedBricks() const;
     /// Total bytes of the voxels.
     int64_t bytes() const;
     /// The voxels themselves (dims, x fastest, of type()), for readers that take whole slices

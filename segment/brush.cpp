@@ -131,10 +131,11 @@ bool rowRange(const Segment& s, int64_t y, int64_t z, const glm::dvec3& spacing,
 }  // namespace
 
 Mask brushMask(const BrushStroke& stroke, const Dims& dims, const Geometry& geometry,
-               bool threaded) {
+               bool threaded, ZRows rows) {
     validate(stroke, geometry);
-    Mask out(dims, geometry);
-    if (out.empty()) return out;
+    const int64_t zEnd = rowsEnd(rows, dims[2]), zBegin = rows.z0;
+    Mask out({dims[0], dims[1], zEnd - zBegin}, subGridGeometry(geometry, {0, 0, zBegin}));
+    if (voxelCount(dims) == 0 || out.empty()) return out;
     const glm::dvec3 spacing = geometry.spacing;
     std::vector<Segment> segments;
     const std::vector<glm::dvec3>& p = stroke.points;
@@ -150,6 +151,8 @@ Mask brushMask(const BrushStroke& stroke, const Dims& dims, const Geometry& geom
             lo[k] = std::min(lo[k], s.lo[k]);
             hi[k] = std::max(hi[k], s.hi[k]);
         }
+    lo[2] = std::max(lo[2], zBegin);
+    hi[2] = std::min(hi[2], zEnd - 1);
     const double r2 = stroke.radiusMm * stroke.radiusMm;
     // Each z slice is written by one chunk only, and painting is an OR, so neither threads nor
     // the segments' order change the result.
@@ -160,7 +163,7 @@ Mask brushMask(const BrushStroke& stroke, const Dims& dims, const Geometry& geom
             for (const Segment& s : segments)
                 if (z >= s.lo[2] && z <= s.hi[2]) here.push_back(&s);
             for (int64_t y = lo[1]; y <= hi[1]; ++y) {
-                uint64_t* row = out.row(y, z);
+                uint64_t* row = out.row(y, z - zBegin);
                 for (const Segment* s : here) {
                     int64_t x0 = 0, x1 = -1;
                     if (!rowRange(*s, y, z, spacing, r2, x0, x1)) continue;

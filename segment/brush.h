@@ -20,6 +20,7 @@
 #include <glm/glm.hpp>
 
 #include "atlas/core/mask.h"
+#include "segment/voxel_box.h"
 
 namespace cryoatlas::segment {
 
@@ -42,7 +43,9 @@ struct BrushStroke {
 /// or 2-D points that are not on one integer slice. Touches only the stroke's bounding box (fast
 /// for small strokes in large volumes). Threaded over the z slices of that box; the result does not
 /// depend on threads.
+/// With `rows`, only rows z0 <= z < z1 of that mask, as a mask of those rows on their sub-grid
+/// (each voxel decided as in the whole mask).
 Mask brushMask(const BrushStroke& stroke, const Dims& dims, const Geometry& geometry,
-               bool threaded = true);
+               bool threaded = true, ZRows rows = {});
 
 }  // namespace cryoatlas::segment

@@ -252,6 +252,12 @@ private:
 
 }  // namespace
 
+MaskRows RecipeResolver::entryRows(const EntryRef& ref, const Dims& dims, const Geometry& geometry,
+                                   bool threaded, std::string& note) {
+    auto mask = std::make_shared<const Mask>(entryOnGrid(*this, ref, dims, geometry, threaded, note));
+    return [mask](int64_t z0, int64_t z1) { return maskRows(*mask, z0, z1); };
+}
+
 std::unique_ptr<SlabReader> RecipeResolver::sourceSlabs(const SourceRef& ref) {
     return memoryReader(source(ref));
 }

@@ -11,6 +11,7 @@
 // computed inside the box only (the same mask, since the region then clears the rest).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -26,6 +27,10 @@
 
 namespace cryoatlas::segment {
 
+/// Rows z0 <= z < z1 of a mask of the whole volume, as a mask of those rows (a run by slabs asks
+/// for each row once, in increasing z).
+using MaskRows = std::function<Mask(int64_t z0, int64_t z1)>;
+
 /// Supplies what a recipe names. Implementations throw NotFoundError for unknown names and
 /// InputError when a source's recorded content hash differs from the recipe's.
 class RecipeResolver {
@@ -40,6 +45,11 @@ public:
     virtual std::unique_ptr<SlabReader> sourceSlabs(const SourceRef& ref);
     /// The mask of another entry at a pinned version, with its own geometry (any grid).
     virtual Mask entryMask(const EntryRef& ref) = 0;
+    /// The same entry's mask on the grid (dims, geometry) by rows, for a run by slabs. The
+    /// default loads entryMask whole (resampled when on another grid, which `note` then says, as
+    /// entryOnGrid does); atlas/app reads only the rows' blocks of the stored sparse grid.
+    virtual MaskRows entryRows(const EntryRef& ref, const Dims& dims, const Geometry& geometry,
+                               bool threaded, std::string& note);
     /// The mask an imported label file holds for `ref`, on the grid of `source` (named
     /// `sourceName`). Implementations re-read the file and throw InputError when its content
     /// hash is not ref.hash or its grid is not the source's. segment reads no files itself, so

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <future>
 #include <map>
 #include <memory>
 
@@ -11,6 +12,7 @@
 #include "atlas/core/hash.h"
 #include "atlas/core/mask_stats.h"
 #include "atlas/core/row_spool.h"
+#include "segment/brush.h"
 #include "segment/fill_holes.h"
 #include "segment/logical.h"
 #include "segment/margin.h"
@@ -49,14 +51,13 @@ int64_t sliceWords(const Mask& m) { return m.wordsPerRow() * m.dim(1); }
 
 /// Rows [from, from + count) of `m` as a mask of their own, with geometry `g`.
 Mask copyRows(const Mask& m, int64_t from, int64_t count, const Geometry& g) {
-    Mask out = Mask::uninitialised({m.dim(0), m.dim(1), count}, g);
-    std::memcpy(out.words(), m.words() + from * sliceWords(m),
-                size_t(count * sliceWords(m)) * sizeof(uint64_t));
+    Mask out = maskRows(m, from, from + count);
+    out.geometry() = g;
     return out;
 }
 
-/// Rows z0 <= z < z1 of a mask of the whole volume, as a function (a region, an entry's mask).
-using RowsFunction = std::function<Mask(int64_t z0, int64_t z1)>;
+/// Rows of a mask of the whole volume, as a function (a region, an entry's mask).
+using RowsFunction = MaskRows;
 
 /// One step's stage: the mask after that step, by rows on request, z0 and z1 never decreasing.
 class Stage {
@@ -154,49 +155,115 @@ LogicalOp combineOp(CombineMode mode) {
     }
 }
 
-/// Classification of the source's slab of the rows, combined with the mask before.
+/// The source by fixed blocks of slabDepth slices, each read once, the next one read ahead on
+/// another thread while the current one is classified (a sweep asks for blocks in order), into
+/// two buffers that are reused: fresh pages cost a kernel fill on every allocation.
+class SourceBlocks {
+public:
+    SourceBlocks(SlabReader& reader, const RunContext& ctx) : mReader(reader), mCtx(ctx) {}
+    ~SourceBlocks() {
+        if (mAhead.valid()) mAhead.wait();
+    }
+
+    /// Block k (rows k * slabDepth ..), reading block k + 1 ahead when `readNext`.
+    const AnyVolume& block(int64_t k, bool readNext) {
+        if (mAhead.valid()) mAhead.get();  // the read ahead is done (rethrows its error)
+        if (mCurrentHolds != k) {
+            if (mNextHolds == k) {
+                std::swap(mCurrent, mNext);
+                std::swap(mCurrentHolds, mNextHolds);
+            } else {
+                readInto(mCurrent, k);
+                mCurrentHolds = k;
+            }
+        }
+        if (readNext && (k + 1) * mCtx.slabDepth < mCtx.dims[2] && mNextHolds != k + 1) {
+            mNextHolds = k + 1;
+            mAhead = std::async(std::launch::async, [this, k] { readInto(mNext, k + 1); });
+        }
+        return *mCurrent;
+    }
+
+private:
+    void readInto(std::optional<AnyVolume>& buf, int64_t k) {
+        const int64_t z0 = k * mCtx.slabDepth, n = std::min(mCtx.slabDepth, mCtx.dims[2] - z0);
+        if (!buf || dimsOf(*buf)[2] != n)
+            buf = makeVolume(mReader.type(), {mCtx.dims[0], mCtx.dims[1], n});
+        mReader.read(z0, *buf, Progress::none(), mCtx.threaded);
+        geometryOf(*buf) = mCtx.rowsGeometry(z0);
+    }
+
+    SlabReader& mReader;
+    const RunContext& mCtx;
+    std::optional<AnyVolume> mCurrent, mNext;
+    int64_t mCurrentHolds = -1, mNextHolds = -1;  ///< the block each buffer holds
+    std::future<void> mAhead;
+};
+
+/// Classification of the source's rows, combined with the mask before. The source is
+/// classified by its fixed blocks (SourceBlocks), each once; the last one is kept for the next
+/// rows asked for.
 class ClassifyStage final : public Stage {
 public:
     ClassifyStage(RunContext& ctx, Stage* prev, size_t index, const RecipeStep* step,
                   const ClassifyStep& s, SlabReader& source, EllipsoidSet set,
                   std::optional<VoxelBox> within)
-        : Stage(ctx, prev, index, step), mSpec(s), mSource(source), mSet(std::move(set)),
+        : Stage(ctx, prev, index, step), mSpec(s), mSource(source, ctx), mSet(std::move(set)),
           mWithin(within) {}
 
 protected:
     Mask compute(int64_t z0, int64_t z1) override {
         Mask out = before(z0, z1);
-        std::optional<VoxelBox> within = mWithin;
-        if (within) {
-            within->begin[2] = std::clamp<int64_t>(within->begin[2] - z0, 0, z1 - z0);
-            within->end[2] = std::clamp<int64_t>(within->end[2] - z0, within->begin[2], z1 - z0);
-            // Rows that the region after this step clears need no source voxel at all.
-            if (within->empty()) {
-                if (mSpec.mode == CombineMode::Replace || mSpec.mode == CombineMode::Intersect)
-                    return mCtx.emptyRows(z0, z1);
-                return out;
-            }
+        Mask c = Mask::uninitialised({mCtx.dims[0], mCtx.dims[1], z1 - z0}, out.geometry());
+        const int64_t words = sliceWords(c), depth = mCtx.slabDepth;
+        for (int64_t k = z0 / depth; k * depth < z1; ++k) {
+            const Mask& b = block(k);
+            const int64_t from = std::max(z0, k * depth), to = std::min(z1, (k + 1) * depth);
+            std::memcpy(c.words() + (from - z0) * words, b.words() + (from - k * depth) * words,
+                        size_t((to - from) * words) * sizeof(uint64_t));
         }
-        if (!mSlab || dimsOf(*mSlab)[2] != z1 - z0)
-            mSlab = makeVolume(mSource.type(), {mCtx.dims[0], mCtx.dims[1], z1 - z0});
-        mSource.read(z0, *mSlab, Progress::none(), mCtx.threaded);
-        geometryOf(*mSlab) = mCtx.rowsGeometry(z0);
-        Mask c = mSpec.kind == ClassifyStep::Kind::Ellipsoids
-                     ? classify(std::get<Volume<Rgb8>>(*mSlab), mSet, mSpec.method, within,
-                                mCtx.threaded)
-                     : classifyThreshold(*mSlab, mSpec.threshold, within, mCtx.threaded);
-        c.geometry() = out.geometry();
         if (mSpec.mode == CombineMode::Replace) return c;
         combineInPlace(out, c, combineOp(mSpec.mode), mCtx.threaded);
         return out;
     }
 
 private:
+    /// The classification of block k; a block outside the box of the region after this step
+    /// is not even read (the region clears it).
+    const Mask& block(int64_t k) {
+        if (k == mBlock) return mBlockMask;
+        const int64_t z0 = k * mCtx.slabDepth, z1 = std::min(mCtx.dims[2], z0 + mCtx.slabDepth);
+        auto withinBlock = [&](int64_t b) {
+            std::optional<VoxelBox> w = mWithin;
+            if (w) {
+                const int64_t a = b * mCtx.slabDepth, e = std::min(mCtx.dims[2], a + mCtx.slabDepth);
+                w->begin[2] = std::clamp<int64_t>(w->begin[2] - a, 0, e - a);
+                w->end[2] = std::clamp<int64_t>(w->end[2] - a, w->begin[2], e - a);
+            }
+            return w;
+        };
+        const std::optional<VoxelBox> within = withinBlock(k);
+        mBlock = k;
+        if (within && within->empty()) {
+            mBlockMask = mCtx.emptyRows(z0, z1);
+            return mBlockMask;
+        }
+        const std::optional<VoxelBox> next = withinBlock(k + 1);
+        const AnyVolume& slab = mSource.block(k, !next || !next->empty());
+        mBlockMask = mSpec.kind == ClassifyStep::Kind::Ellipsoids
+                         ? classify(std::get<Volume<Rgb8>>(slab), mSet, mSpec.method, within,
+                                    mCtx.threaded)
+                         : classifyThreshold(slab, mSpec.threshold, within, mCtx.threaded);
+        mBlockMask.geometry() = mCtx.rowsGeometry(z0);
+        return mBlockMask;
+    }
+
     const ClassifyStep& mSpec;
-    SlabReader& mSource;
+    SourceBlocks mSource;
     EllipsoidSet mSet;
     std::optional<VoxelBox> mWithin;
-    std::optional<AnyVolume> mSlab;  ///< the source's rows, reused from slab to slab
+    int64_t mBlock = -1;  ///< the block mBlockMask classifies
+    Mask mBlockMask;
 };
 
 /// The mask before, combined row by row with rows of another mask of the volume (a region,
@@ -584,10 +651,22 @@ private:
     }
 
     StagePtr stage(size_t i, const RecipeStep* step, const RecipeStep*, const EditStep& s) {
-        if (s.kind == EditStep::Kind::Brush)
-            throw InputError("brush edits are not run by slabs yet; run the recipe on the whole "
-                             "volume");
-        return std::make_unique<PolygonStage>(mCtx, prev(), i, step, s);
+        if (s.kind == EditStep::Kind::Polygon)
+            return std::make_unique<PolygonStage>(mCtx, prev(), i, step, s);
+        BrushStroke stroke = s.brush;
+        if (s.brushInMm) {
+            const glm::dmat4 voxelFromWorld = mCtx.geometry.voxelFromWorld();
+            for (glm::dvec3& p : stroke.points) p = glm::dvec3(voxelFromWorld * glm::dvec4(p, 1.0));
+        }
+        const Dims dims = mCtx.dims;
+        const Geometry g = mCtx.geometry;
+        const bool threaded = mCtx.threaded;
+        return std::make_unique<CombineStage>(
+            mCtx, prev(), i, step,
+            [stroke, dims, g, threaded](int64_t z0, int64_t z1) {
+                return brushMask(stroke, dims, g, threaded, {z0, z1});
+            },
+            s.mode == EditMode::Add ? LogicalOp::Union : LogicalOp::Subtract);
     }
 
     StagePtr stage(size_t, const RecipeStep*, const RecipeStep*, const FillBetweenStep&) {
@@ -595,14 +674,9 @@ private:
                          "whole volume");
     }
 
-    /// An entry's mask on the source's grid, loaded whole once, by rows.
+    /// An entry's mask on the source's grid, by rows (RecipeResolver::entryRows).
     RowsFunction entryRows(const EntryRef& ref, std::string& note) {
-        auto mask = std::make_shared<Mask>(
-            entryOnGrid(mResolver, ref, mCtx.dims, mCtx.geometry, mCtx.threaded, note));
-        const RunContext* ctx = &mCtx;
-        return [mask, ctx](int64_t z0, int64_t z1) {
-            return copyRows(*mask, z0, z1 - z0, ctx->rowsGeometry(z0));
-        };
+        return mResolver.entryRows(ref, mCtx.dims, mCtx.geometry, mCtx.threaded, note);
     }
 
     SlabReader& outlineSource(const Outline& o, const std::string& field) {

@@ -23,8 +23,8 @@
 // spool goes to a file when a scratch directory is given.
 //
 // Not by slabs yet (an InputError before any work, naming the step): imported label files,
-// brush edits, fill-between-slices, and 2-D hole filling in x or y slices; entries used by
-// region-inside and logical steps are loaded whole.
+// fill-between-slices, and 2-D hole filling in x or y slices; entries used by region-inside and
+// logical steps are loaded whole.
 #pragma once
 
 #include <cstdint>

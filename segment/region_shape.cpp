@@ -77,10 +77,7 @@ struct RowsMask {
     Mask mask;
 };
 RowsMask rowsMask(const Dims& dims, const Geometry& g, ZRows rows) {
-    const int64_t z1 = rows.z1 < 0 ? dims[2] : rows.z1;
-    if (rows.z0 < 0 || rows.z0 > z1 || z1 > dims[2])
-        throw UsageError("region rows " + std::to_string(rows.z0) + " .. " + std::to_string(z1) +
-                         " do not lie in a volume of " + formatDims(dims));
+    const int64_t z1 = rowsEnd(rows, dims[2]);
     return {rows.z0, z1, Mask({dims[0], dims[1], z1 - rows.z0}, subGridGeometry(g, {0, 0, rows.z0}))};
 }
 

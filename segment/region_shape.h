@@ -22,14 +22,10 @@
 
 #include "atlas/core/mask.h"
 #include "segment/components.h"
+#include "segment/voxel_box.h"
 
 namespace cryoatlas::segment {
 
-/// Rows z0 <= z < z1 of a volume; z1 < 0 means to the last row.
-struct ZRows {
-    int64_t z0 = 0;
-    int64_t z1 = -1;
-};
 
 /// Voxels of the box with inclusive voxel corners lo..hi (clipped to the volume; a box wholly
 /// outside gives an empty mask), as a mask of `dims` with geometry `g`. InputError when lo > hi on

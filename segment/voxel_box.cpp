@@ -4,6 +4,14 @@
 
 namespace cryoatlas::segment {
 
+int64_t rowsEnd(const ZRows& rows, int64_t depth) {
+    const int64_t z1 = rows.z1 < 0 ? depth : rows.z1;
+    if (rows.z0 < 0 || rows.z0 > z1 || z1 > depth)
+        throw UsageError("rows " + std::to_string(rows.z0) + " .. " + std::to_string(z1) +
+                         " do not lie in a volume of " + std::to_string(depth) + " rows");
+    return z1;
+}
+
 VoxelBox resolveRegion(const std::optional<VoxelBox>& region, const Dims& dims) {
     if (!region) return VoxelBox{{0, 0, 0}, dims};
     const VoxelBox& b = *region;

@@ -132,6 +132,9 @@ public:
     /// Loads a mask version's mask on its source's grid (geometry included). Throws
     /// VerificationError when the blob is missing, damaged or does not hash to the recorded mask.
     Mask loadMask(const VersionRecord& version) const;
+    /// The same check without the whole mask: the blob's rows are decoded and hashed 64 slices
+    /// at a time (a mask of the full-resolution Visible Human is 1.6 GB). Throws as loadMask.
+    void checkMaskBlob(const VersionRecord& version) const;
     // The stored sparse grid of a mask version: store/version_grid.h (this header names no
     // OpenVDB type, so that the commands that only read the catalog link no grid code).
 

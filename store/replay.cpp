@@ -105,7 +105,7 @@ std::vector<ReplayOutcome> replay(const Atlas& atlas, const std::vector<VersionR
                 // the hash too. A damaged blob fails this version only; its dependents are
                 // computed from the recomputed mask.
                 try {
-                    atlas.loadMask(v);
+                    atlas.checkMaskBlob(v);
                 } catch (const std::exception& e) {
                     o.matched = false;
                     o.error = e.what();

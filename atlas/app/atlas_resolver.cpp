@@ -3,8 +3,11 @@
 #include "atlas/app/source_io.h"
 #include "atlas/app/loaded_sources.h"
 #include "atlas/core/error.h"
+#include "atlas/core/mask_grid.h"
 #include "atlas/core/hash.h"
 #include "interop/label_file.h"
+#include "segment/mask_resample.h"
+#include "store/version_grid.h"
 
 namespace cryoatlas::app {
 
@@ -20,13 +23,37 @@ std::unique_ptr<SlabReader> AtlasResolver::sourceSlabs(const segment::SourceRef&
     return reader;
 }
 
-Mask AtlasResolver::entryMask(const segment::EntryRef& ref) {
-    if (mEntries) return mEntries(ref);
-    const store::VersionRecord v = mAtlas.version({ref.name, ref.version});
+store::VersionRecord AtlasResolver::maskVersion(const segment::EntryRef& ref) const {
+    store::VersionRecord v = mAtlas.version({ref.name, ref.version});
     if (v.kind != store::VersionKind::Mask)
         throw InputError("the recipe uses " + v.ref() + ", which is a " +
                          store::versionKindName(v.kind) + " and has no mask");
-    return mAtlas.loadMask(v);
+    return v;
+}
+
+Mask AtlasResolver::entryMask(const segment::EntryRef& ref) {
+    if (mEntries) return mEntries(ref);
+    return mAtlas.loadMask(maskVersion(ref));
+}
+
+segment::MaskRows AtlasResolver::entryRows(const segment::EntryRef& ref, const Dims& dims,
+                                           const Geometry& geometry, bool threaded,
+                                           std::string& note) {
+    if (mEntries) {
+        const Mask* m = &mEntries(ref);
+        if (!segment::sameGrid(m->dims(), m->geometry(), dims, geometry))
+            return RecipeResolver::entryRows(ref, dims, geometry, threaded, note);
+        return [m](int64_t z0, int64_t z1) { return maskRows(*m, z0, z1); };
+    }
+    const store::VersionRecord v = maskVersion(ref);
+    const store::SourceRecord src = mAtlas.source(v.source);
+    if (!segment::sameGrid(src.dims, src.geometry, dims, geometry))
+        return RecipeResolver::entryRows(ref, dims, geometry, threaded, note);
+    mAtlas.checkMaskBlob(v);
+    const std::shared_ptr<const openvdb::MaskGrid> grid = store::readVersionGrid(mAtlas, v);
+    return [grid, dims, geometry, threaded](int64_t z0, int64_t z1) {
+        return maskRowsFromGrid(*grid, dims, geometry, z0, z1, threaded);
+    };
 }
 
 Mask AtlasResolver::importedMask(const segment::ImportedLabel& ref, const AnyVolume& source,

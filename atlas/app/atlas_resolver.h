@@ -19,7 +19,8 @@ namespace cryoatlas::app {
 
 class AtlasResolver : public segment::RecipeResolver {
 public:
-    using EntryMasks = std::function<Mask(const segment::EntryRef&)>;
+    /// Masks that stay valid while the recipe that asks for them runs.
+    using EntryMasks = std::function<const Mask&(const segment::EntryRef&)>;
     /// `entries` overrides where entry masks come from (replay); by default, the stored masks.
     /// With `rehashSources`, each source's voxels are hashed again after loading and compared
     /// with the catalog, so a replay also proves the raw data unchanged.
@@ -35,12 +36,18 @@ public:
     /// rehashSources, its voxels hashed as a whole first: one more pass over the blob).
     std::unique_ptr<SlabReader> sourceSlabs(const segment::SourceRef& ref) override;
     Mask entryMask(const segment::EntryRef& ref) override;
+    /// By rows from the stored sparse grid (its blob checked against its hash first, by rows),
+    /// or from the replay's mask; resampled whole only when the entry is on another grid.
+    segment::MaskRows entryRows(const segment::EntryRef& ref, const Dims& dims,
+                                const Geometry& geometry, bool threaded, std::string& note) override;
     /// Re-reads the label file (interop/label_file.h), refusing it when its SHA-256 is not the
     /// recipe's or its grid is not the source's.
     Mask importedMask(const segment::ImportedLabel& ref, const AnyVolume& source,
                       const std::string& sourceName) override;
 
 private:
+    store::VersionRecord maskVersion(const segment::EntryRef& ref) const;
+
     const store::Atlas& mAtlas;
     EntryMasks mEntries;
     bool mRehash = false;

@@ -32,7 +32,8 @@ ReplaySummary replayAtlas(const store::Atlas& atlas, const std::vector<store::Ve
                           int64_t slabDepth) {
     const store::DependencyMasks* current = nullptr;
     AtlasResolver resolver(
-        atlas, [&current](const segment::EntryRef& e) { return Mask((*current)({e.name, e.version})); },
+        atlas,
+        [&current](const segment::EntryRef& e) -> const Mask& { return (*current)({e.name, e.version}); },
         true);
     auto recompute = [&](const store::VersionRecord& v, const store::DependencyMasks& deps) {
         exec.checkCancelled();
@@ -47,9 +48,7 @@ ReplaySummary replayAtlas(const store::Atlas& atlas, const std::vector<store::Ve
         o.progress = nullptr;  // exec's progress counts versions
         segment::runRecipeBySlabs(
             recipe, resolver,
-            [&](const Mask& rows, int64_t z0) {
-                std::copy(rows.words(), rows.words() + rows.wordCount(), mask.row(0, z0));
-            },
+            [&](const Mask& rows, int64_t z0) { setMaskRows(mask, rows, z0); },
             o);
         return mask;
     };

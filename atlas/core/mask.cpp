@@ -61,6 +61,25 @@ Volume<uint8_t> Mask::toBytes() const {
     return v;
 }
 
+Mask maskRows(const Mask& mask, int64_t z0, int64_t z1) {
+    if (z0 < 0 || z0 > z1 || z1 > mask.dim(2))
+        throw UsageError("rows " + std::to_string(z0) + " .. " + std::to_string(z1) +
+                         " do not lie in a mask of " + formatDims(mask.dims()));
+    Mask out = Mask::uninitialised({mask.dim(0), mask.dim(1), z1 - z0},
+                                   subGridGeometry(mask.geometry(), {0, 0, z0}));
+    const int64_t slice = mask.wordsPerRow() * mask.dim(1);
+    std::copy(mask.words() + z0 * slice, mask.words() + z1 * slice, out.words());
+    return out;
+}
+
+void setMaskRows(Mask& mask, const Mask& rows, int64_t z0) {
+    if (rows.dim(0) != mask.dim(0) || rows.dim(1) != mask.dim(1) || z0 < 0 ||
+        z0 + rows.dim(2) > mask.dim(2))
+        throw UsageError("rows of " + formatDims(rows.dims()) + " at z = " + std::to_string(z0) +
+                         " do not fit a mask of " + formatDims(mask.dims()));
+    std::copy(rows.words(), rows.words() + rows.wordCount(), mask.row(0, z0));
+}
+
 std::string maskHashHeader(const Dims& dims) {
     return "cryoatlas-mask-v1 " + formatDims(dims) + "\n";
 }

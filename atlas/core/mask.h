@@ -87,6 +87,12 @@ private:
     std::vector<uint64_t, UninitialisedAllocator<uint64_t>> mWords;
 };
 
+/// Rows z0 <= z < z1 of `mask` as a mask of their own (dims.x, dims.y, z1 - z0), with the rows'
+/// sub-grid geometry (subGridGeometry). UsageError unless 0 <= z0 <= z1 <= dims.z.
+Mask maskRows(const Mask& mask, int64_t z0, int64_t z1);
+/// Writes `rows` (of mask's x and y) into `mask` from row z0; UsageError when they do not fit.
+void setMaskRows(Mask& mask, const Mask& rows, int64_t z0);
+
 /// Receives a mask's rows in order, as masks of (dims.x, dims.y, depth) voxels starting at row
 /// z0 (a mask produced slab by slab, never held whole).
 using MaskRowsSink = std::function<void(const Mask& rows, int64_t z0)>;

@@ -393,6 +393,51 @@ Mask maskFromGrid(const openvdb::MaskGrid& grid, const Dims& dims, const Geometr
     return mask;
 }
 
+Mask maskRowsFromGrid(const openvdb::MaskGrid& grid, const Dims& dims, const Geometry& geometry,
+                      int64_t z0, int64_t z1, bool threaded) {
+    if (z0 < 0 || z0 > z1 || z1 > dims[2])
+        throw UsageError("mask rows " + std::to_string(z0) + " .. " + std::to_string(z1) +
+                         " do not lie in a mask of " + formatDims(dims));
+    Mask rows({dims[0], dims[1], z1 - z0}, subGridGeometry(geometry, {0, 0, z0}));
+    if (rows.empty()) return rows;
+    const MaskTree& tree = grid.tree();
+    const int64_t bx = ceilDiv(dims[0], kLeafDim), by = ceilDiv(dims[1], kLeafDim);
+    const int64_t k0 = z0 / kLeafDim, k1 = ceilDiv(z1, kLeafDim);
+    // Block rows (ky, kz) own disjoint rows of the output, so they fill in parallel.
+    parallelChunks(
+        0, by * (k1 - k0), 4,
+        [&](int64_t r0, int64_t r1) {
+            openvdb::tree::ValueAccessor<const MaskTree> acc(tree);
+            for (int64_t r = r0; r < r1; ++r) {
+                const int64_t ky = r % by, kz = k0 + r / by;
+                const int64_t y0 = ky * kLeafDim, bz0 = kz * kLeafDim;
+                const int64_t zLo = std::max(z0, bz0), zHi = std::min(z1, bz0 + kLeafDim);
+                const int64_t yHi = std::min(dims[1], y0 + kLeafDim);
+                for (int64_t kx = 0; kx < bx; ++kx) {
+                    const openvdb::Coord c(int(kx * kLeafDim), int(y0), int(bz0));
+                    if (const Leaf* leaf = acc.probeConstLeaf(c)) {
+                        uint64_t p[8];
+                        for (int x = 0; x < 8; ++x) p[x] = leaf->getValueMask().getWord<uint64_t>(x);
+                        leafWordsToRows(p);  // p[y] byte z = row byte of (y, z)
+                        const int64_t word = c.x() >> 6, shift = c.x() & 63;
+                        for (int64_t y = y0; y < yHi; ++y)
+                            for (int64_t z = zLo; z < zHi; ++z)
+                                if (const uint64_t byte = (p[y - y0] >> (8 * (z - bz0))) & 0xffu)
+                                    rows.row(y, z - z0)[word] |= byte << shift;
+                    } else if (acc.isValueOn(c)) {
+                        // An active tile covers the whole block (tiles are whole blocks).
+                        const int64_t xHi = std::min(dims[0], c.x() + kLeafDim);
+                        for (int64_t y = y0; y < yHi; ++y)
+                            for (int64_t z = zLo; z < zHi; ++z)
+                                setBitRange(rows.row(y, z - z0), c.x(), xHi);
+                    }
+                }
+            }
+        },
+        threaded);
+    return rows;
+}
+
 namespace {
 
 // OpenVDB's archive writer is protected; this exposes it for an in-memory, seekable stream so

@@ -107,6 +107,14 @@ private:
 Mask maskFromGrid(const openvdb::MaskGrid& grid, const Dims& dims, const Geometry& geometry,
                   bool threaded = true);
 
+/// Rows z0 <= z < z1 of maskFromGrid(grid, dims, geometry), as a mask of those rows on their
+/// sub-grid, never the whole mask: each 8^3 block of the rows is looked up in the tree (a leaf,
+/// an active tile, or nothing), so the cost is the rows' blocks. Voxels outside dims are not
+/// checked (maskFromGrid does). UsageError unless 0 <= z0 <= z1 <= dims.z. Threaded over block
+/// rows.
+Mask maskRowsFromGrid(const openvdb::MaskGrid& grid, const Dims& dims, const Geometry& geometry,
+                      int64_t z0, int64_t z1, bool threaded = true);
+
 /// Writes the grid as a .vdb stream in chunked zstd frames with `metadata` as file-level string
 /// metadata. The bytes are a pure function of (grid, metadata): the archive UUID is derived
 /// from the content. The file is written in place (the caller does temp-file + fsync + rename).

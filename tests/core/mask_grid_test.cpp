@@ -19,6 +19,7 @@
 #include "atlas/core/mask_grid.h"
 #include "atlas/core/parallel.h"
 #include "support/mask_support.h"
+#include "support/test_support.h"
 
 namespace cryoatlas {
 namespace {
@@ -297,6 +298,53 @@ TEST(MaskGrid, FullNodesCollapseIntoCoarserTiles) {
         if (it.isTileValue() && it.getLevel() == 2) coarse = true;
     EXPECT_TRUE(coarse);
     expectRoundTrip(m, "sphere with a full 128^3 node");
+}
+
+/// The grid of `m` built from slabs of the given depths (cycled), written as a file: its bytes
+/// must be gridFromMask's (the same tree, pruned to the same tiles).
+void expectBuiltBySlabs(const Mask& m, const std::vector<int64_t>& depths, const std::string& what) {
+    SCOPED_TRACE(what);
+    MaskGridBuilder b(m.dims(), m.geometry());
+    const int64_t sliceWords = m.wordsPerRow() * m.dim(1);
+    size_t i = 0;
+    for (int64_t z = 0; z < m.dim(2);) {
+        const int64_t n = std::min(depths[i++ % depths.size()], m.dim(2) - z);
+        Mask rows({m.dim(0), m.dim(1), n});
+        std::copy(m.words() + z * sliceWords, m.words() + (z + n) * sliceWords, rows.words());
+        b.add(rows, z, i % 2 == 0);
+        z += n;
+    }
+    const auto built = b.finish();
+    const auto whole = gridFromMask(m);
+    EXPECT_EQ(built->tree().leafCount(), whole->tree().leafCount());
+    EXPECT_EQ(built->tree().activeTileCount(), whole->tree().activeTileCount());
+    test::TempDir dir;
+    writeMaskGrid(*built, dir / "slabs.vdb", {{"k", "v"}});
+    writeMaskGrid(*whole, dir / "whole.vdb", {{"k", "v"}});
+    auto bytes = [](const fs::path& p) {
+        std::ifstream f(p, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(f), {});
+    };
+    EXPECT_EQ(bytes(dir / "slabs.vdb"), bytes(dir / "whole.vdb"));
+}
+
+TEST(MaskGrid, BuiltBySlabsIsTheWholeMasksGrid) {
+    expectBuiltBySlabs(randomMask({63, 65, 37}, 0.4, 7), {1, 2, 7}, "random, thin slabs");
+    expectBuiltBySlabs(sphereMask({384, 384, 384}, {191.5, 191.5, 191.5}, 180.0), {64}, "full nodes");
+    expectBuiltBySlabs(sphereMask({100, 90, 77}, {49.3, 40.1, 38.7}, 30.5), {13, 3}, "sphere");
+    expectBuiltBySlabs(Mask({33, 17, 9}), {4}, "empty");
+    Mask full({256, 256, 128});
+    for (int64_t i = 0; i < full.wordCount(); ++i) full.words()[i] = ~uint64_t(0);
+    expectBuiltBySlabs(full, {5, 64}, "full");
+}
+
+TEST(MaskGrid, BuilderRefusesRowsOutOfOrderAndMissingRows) {
+    MaskGridBuilder b({16, 8, 10}, Geometry{});
+    EXPECT_THROW(b.add(Mask({16, 8, 3}), 1), UsageError);   // not where the rows end
+    EXPECT_THROW(b.add(Mask({15, 8, 3}), 0), UsageError);   // another x
+    b.add(Mask({16, 8, 6}), 0);
+    EXPECT_THROW(b.add(Mask({16, 8, 6}), 6), UsageError);   // past the end
+    EXPECT_THROW(b.finish(), UsageError);                   // rows 6 .. 9 never came
 }
 
 TEST(MaskGrid, TransformMapsIndexToTheGeometrysWorldPoint) {

@@ -213,6 +213,13 @@ TEST(RecipeSlabs, RegionsEditsLogicalAndCombinedClassifications) {
          {{"op", "edit"},
           {"mode", "remove"},
           {"polygon", {{"axis", "z"}, {"slice", 20}, {"points", {{5, 5}, {55, 5}, {55, 55}}}}}},
+         {{"op", "edit"},
+          {"mode", "add"},
+          {"brush", {{"radius", 4.0}, {"points", {{33, 30, 2}, {38, 34, 24}, {60, 70, 40}}}}}},
+         {{"op", "edit"},
+          {"mode", "remove"},
+          {"brush",
+           {{"radius", 3.0}, {"units", "mm"}, {"points", {world(40, 40, 20), world(44, 41, 30)}}}}},
          fatClass("subtract"),
          {{"op", "region"}, {"box", {{"min", {4, 6, 3}}, {"max", {90, 88, 61}}}}},
          {{"op", "fill-holes"}},
@@ -308,17 +315,15 @@ TEST(RecipeSlabs, StepsNotRunBySlabsAreRefusedBeforeAnyWork) {
     Sources res = phantomSources(smallPhantom());
     int sinkCalls = 0;
     const MaskRowsSink sink = [&](const Mask&, int64_t) { ++sinkCalls; };
-    const Recipe brush = onSource("rgb", smallPhantom().rgb,
-                                  {fatClass(),
-                                   {{"op", "edit"},
-                                    {"mode", "remove"},
-                                    {"brush", {{"radius", 3.0}, {"points", {{33, 30, 20}}}}}}});
+    const Recipe between =
+        onSource("rgb", smallPhantom().rgb, {fatClass(), {{"op", "fill-between-slices"}, {"axis", "z"}}});
     try {
-        runRecipeBySlabs(brush, res, sink);
-        ADD_FAILURE() << "a brush edit ran by slabs";
+        runRecipeBySlabs(between, res, sink);
+        ADD_FAILURE() << "fill-between-slices ran by slabs";
     } catch (const InputError& e) {
-        EXPECT_EQ(
-            std::string(e.what()).rfind("steps[1] (edit): brush edits are not run by slabs", 0), 0u)
+        EXPECT_EQ(std::string(e.what()).rfind(
+                      "steps[1] (fill-between-slices): fill-between-slices is not run by slabs", 0),
+                  0u)
             << e.what();
     }
     const Recipe xHoles =
