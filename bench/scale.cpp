@@ -22,7 +22,7 @@
 // first, so its one pass over the source is read from the disk. Goals: its rate over the source
 // >= 50% of the read bound, RssAnon <= 4 GiB inside the 6 GiB, and `replay --slabs` of the entry
 // giving the same hash.
-// It needs about 1.1 x the blob plus the .raw slices of disk under DIR; it says so and stops
+// It needs about 1.7 x the blob of disk under DIR; it says so and stops
 // cleanly when there is not enough.
 //   bench_scale [--size X,Y,Z] [--ingest-slices N] [--dir DIR] [--threads N] [--keep]
 #include <fcntl.h>
@@ -276,8 +276,10 @@ int main(int argc, char** argv) {
     const uint64_t sliceBytes = uint64_t(size[0] * size[1]) * 3;
     const uint64_t blobBytes = sliceBytes * uint64_t(size[2]);
     const uint64_t rawBytes = sliceBytes * uint64_t(ingestSlices);
-    // The blob, the .raw slices and their copy, then one bricked copy of up to 2/5 of the blob.
-    const uint64_t need = blobBytes + blobBytes / 2 + 2 * rawBytes + (uint64_t(1) << 30);
+    // The blob with the .raw slices and their copy, then (the slices gone) with two bricked
+    // copies of up to a third of it.
+    const uint64_t need =
+        blobBytes + std::max(2 * rawBytes, blobBytes * 2 / 3) + (uint64_t(1) << 30);
     const unsigned cores = std::thread::hardware_concurrency();
     std::printf("bench_scale: phantom %lldx%lldx%lld RGB (%.1f GB), %s, %u cores, threads %s\n",
                 static_cast<long long>(size[0]), static_cast<long long>(size[1]),
@@ -386,8 +388,8 @@ int main(int argc, char** argv) {
         renderOrgan(atlas, dir / "truth.vdb", blob, dir / "liver.png");
 
     // 5. The layout: the raw blob against 64^3 bricks compressed with zstd or Blosc, over the
-    // z range of the slices the render touched (so that one bricked copy fits beside the blob),
-    // one codec at a time.
+    // z range of the slices the render touched (at most a third of the volume, so that both bricked
+    // copies fit beside the blob).
     fs::remove_all(raw);
     namespace cb = cryoatlas::bench;
     int64_t tz0 = size[2], tz1 = 0;
@@ -397,7 +399,7 @@ int main(int argc, char** argv) {
     }
     const int64_t brick = 64;
     tz0 = tz0 / brick * brick;
-    tz1 = std::min({size[2], tz1, tz0 + std::max<int64_t>(brick, size[2] * 2 / 5)});
+    tz1 = std::min({size[2], tz1, tz0 + std::max<int64_t>(brick, size[2] / 3)});
     const cryoatlas::Dims sub{size[0], size[1], tz1 - tz0};
     const uint64_t subAt = (blobFile - blobBytes) + uint64_t(tz0) * sliceBytes;
     const uint64_t subBytes = sliceBytes * uint64_t(sub[2]);
@@ -410,19 +412,35 @@ int main(int argc, char** argv) {
     struct Layout {
         std::string name;
         uint64_t bytes = 0;
-        double writeSeconds = 0, sweepSeconds = 0;
+        double writeSeconds = 0;
+        std::vector<double> sweeps, fetches;
         cb::BrickFetch fetch;
     };
-    std::vector<Layout> layouts;
-    layouts.push_back({"raw z-slabs (the blob as it is, memory-mapped for renders)", subBytes, 0,
-                       cb::sweepRaw(blob, subAt, sub, brick), cb::fetchRawBricks(blob, subAt, sub, subTouched)});
+    // Both bricked copies first, then 3 rounds of every layout's sweep and fetch, alternating,
+    // medians: this disk's speed drifts from minute to minute.
+    std::vector<Layout> layouts(3);
+    layouts[0].name = "raw z-slabs (the blob as it is, memory-mapped for renders)";
+    layouts[0].bytes = subBytes;
+    std::vector<cb::BrickFile> files;
     for (cb::BrickCodec codec : {cb::BrickCodec::Zstd, cb::BrickCodec::Blosc}) {
-        const fs::path file = dir / "bricks.bin";
-        const cb::BrickFile f = cb::writeBricks(blob, subAt, sub, brick, codec, file);
-        layouts.push_back({std::string("64^3 bricks, ") + cb::codecName(codec), f.bytes, f.writeSeconds,
-                           cb::sweepBricks(f), cb::fetchBricks(f, subTouched)});
-        fs::remove(file);
+        const fs::path file = dir / (std::string("bricks-") + (codec == cb::BrickCodec::Zstd ? "zstd" : "blosc"));
+        files.push_back(cb::writeBricks(blob, subAt, sub, brick, codec, file));
+        Layout& l = layouts[files.size()];
+        l.name = std::string("64^3 bricks, ") + cb::codecName(codec);
+        l.bytes = files.back().bytes;
+        l.writeSeconds = files.back().writeSeconds;
     }
+    for (int round = 0; round < 3; ++round) {
+        layouts[0].sweeps.push_back(cb::sweepRaw(blob, subAt, sub, brick));
+        layouts[0].fetch = cb::fetchRawBricks(blob, subAt, sub, subTouched);
+        layouts[0].fetches.push_back(layouts[0].fetch.seconds);
+        for (size_t i = 0; i < files.size(); ++i) {
+            layouts[i + 1].sweeps.push_back(cb::sweepBricks(files[i]));
+            layouts[i + 1].fetch = cb::fetchBricks(files[i], subTouched);
+            layouts[i + 1].fetches.push_back(layouts[i + 1].fetch.seconds);
+        }
+    }
+    for (const cb::BrickFile& f : files) fs::remove(f.path);
 
     // 6. The 6-step recipe by slabs, in a 6 GiB memory cgroup, from the evicted blob.
     const std::string sourceHash = [&] {
@@ -521,8 +539,9 @@ int main(int argc, char** argv) {
         std::printf("| %s | %.2f GB (%.2f) | %s | %.0f MB/s | %.1f MB (%lld bricks) | %.2f s |\n", l.name.c_str(),
                     double(l.bytes) / 1e9, double(l.bytes) / double(subBytes),
                     l.writeSeconds > 0 ? (std::to_string(int(double(subBytes) / 1e6 / l.writeSeconds)) + " MB/s").c_str() : "",
-                    double(subBytes) / 1e6 / l.sweepSeconds, double(l.fetch.bytes) / 1e6,
-                    static_cast<long long>(l.fetch.bricks), l.fetch.seconds);
+                    double(subBytes) / 1e6 / cryoatlas::bench::median(l.sweeps), double(l.fetch.bytes) / 1e6,
+                    static_cast<long long>(l.fetch.bricks), cryoatlas::bench::median(l.fetches));
+    std::printf("(sweeps and fetches: medians of 3 rounds, the layouts alternating, each from an evicted cache)\n");
     std::printf("\n| process | peak RssAnon | peak RSS (VmHWM) | goal RssAnon |\n|---|---|---|---|\n");
     std::printf("| `phantom --into` | %.0f MiB | %.0f MiB | <= 4096 MiB (%s) |\n",
                 double(gen.peakAnonKiB) / 1024, double(gen.peakRssKiB) / 1024,
