@@ -60,11 +60,8 @@ public:
                 break;
             }
             case ClassifyStep::Kind::Imported: {
-                c = mResolver.importedMask(s.imported, *mFull, mRecipe.source.name);
-                if (c.dims() != dimsOf(*mFull))
-                    throw InputError("imported " + s.imported.file + " is on a " +
-                                     formatDims(c.dims()) + " grid, the source on " +
-                                     formatDims(dimsOf(*mFull)));
+                c = importedOnGrid(mResolver, s.imported, dimsOf(*mFull), geometryOf(*mFull),
+                                   mRecipe.source.name);
                 if (mCropped) {
                     c.geometry() = geometryOf(*mFull);
                     c = resampleMask(c, mDims, mGeometry, mThreaded);
@@ -262,7 +259,7 @@ std::unique_ptr<SlabReader> RecipeResolver::sourceSlabs(const SourceRef& ref) {
     return memoryReader(source(ref));
 }
 
-Mask RecipeResolver::importedMask(const ImportedLabel& ref, const AnyVolume&,
+Mask RecipeResolver::importedMask(const ImportedLabel& ref, const Dims&, const Geometry&,
                                   const std::string& sourceName) {
     throw InputError("the recipe imports " + ref.file + " onto source '" + sourceName +
                      "', but this caller cannot read label files");

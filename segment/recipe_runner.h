@@ -50,11 +50,11 @@ public:
     /// entryOnGrid does); atlas/app reads only the rows' blocks of the stored sparse grid.
     virtual MaskRows entryRows(const EntryRef& ref, const Dims& dims, const Geometry& geometry,
                                bool threaded, std::string& note);
-    /// The mask an imported label file holds for `ref`, on the grid of `source` (named
-    /// `sourceName`). Implementations re-read the file and throw InputError when its content
-    /// hash is not ref.hash or its grid is not the source's. segment reads no files itself, so
-    /// the default refuses.
-    virtual Mask importedMask(const ImportedLabel& ref, const AnyVolume& source,
+    /// The mask an imported label file holds for `ref`, on the grid (dims, geometry) of the
+    /// source named `sourceName`. Implementations re-read the file and throw InputError when its
+    /// content hash is not ref.hash or its grid is not the source's. segment reads no files
+    /// itself, so the default refuses.
+    virtual Mask importedMask(const ImportedLabel& ref, const Dims& dims, const Geometry& geometry,
                               const std::string& sourceName);
 };
 

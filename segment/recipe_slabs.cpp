@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <future>
+#include <limits>
 #include <map>
 #include <memory>
 
@@ -22,6 +23,7 @@
 #include "segment/region_shape.h"
 #include "segment/samples.h"
 #include "segment/slab_components.h"
+#include "segment/slice_interpolation.h"
 #include "segment/slice_plane.h"
 #include "segment/smoothing.h"
 
@@ -266,25 +268,27 @@ private:
     Mask mBlockMask;
 };
 
-/// The mask before, combined row by row with rows of another mask of the volume (a region,
-/// an entry).
+/// The mask before, combined row by row with rows of another mask of the volume (a region, an
+/// entry, an imported label, a brush stroke, slices filled between outlines), or replaced by
+/// them (no op).
 class CombineStage final : public Stage {
 public:
     CombineStage(RunContext& ctx, Stage* prev, size_t index, const RecipeStep* step,
-                 RowsFunction other, LogicalOp op, std::string note = {})
+                 RowsFunction other, std::optional<LogicalOp> op, std::string note = {})
         : Stage(ctx, prev, index, step), mOther(std::move(other)), mOp(op), mNote(std::move(note)) {}
     std::string note() const override { return mNote; }
 
 protected:
     Mask compute(int64_t z0, int64_t z1) override {
         Mask out = before(z0, z1);
-        combineInPlace(out, mOther(z0, z1), mOp, mCtx.threaded);
+        if (!mOp) return mOther(z0, z1);
+        combineInPlace(out, mOther(z0, z1), *mOp, mCtx.threaded);
         return out;
     }
 
 private:
     RowsFunction mOther;
-    LogicalOp mOp;
+    std::optional<LogicalOp> mOp;
     std::string mNote;
 };
 
@@ -357,6 +361,15 @@ protected:
     virtual void scan(const Mask& slab, int64_t z0) = 0;
     virtual Mask select(const Mask& slab, int64_t z0) = 0;
 
+    /// Rows [z0, z1) of the input, from the spool (only once every slab was scanned).
+    Mask spooledRows(int64_t z0, int64_t z1) const {
+        Mask rows = Mask::uninitialised({mCtx.dims[0], mCtx.dims[1], z1 - z0}, mCtx.rowsGeometry(z0));
+        const int64_t words = sliceWords(rows);
+        mSpool.read(uint64_t(z0 * words) * sizeof(uint64_t), rows.words(),
+                    size_t(rows.wordCount()) * sizeof(uint64_t));
+        return rows;
+    }
+
     Mask compute(int64_t z0, int64_t z1) override {
         const int64_t depth = mCtx.slabDepth, nz = mCtx.dims[2];
         if (!mScanned) {
@@ -373,10 +386,7 @@ protected:
         for (int64_t k = z0 / depth; k * depth < z1; ++k) {
             const int64_t a = k * depth, b = std::min(nz, a + depth);
             if (k != mSelectedSlab) {
-                Mask in = Mask::uninitialised({mCtx.dims[0], mCtx.dims[1], b - a}, mCtx.rowsGeometry(a));
-                mSpool.read(uint64_t(a * words) * sizeof(uint64_t), in.words(),
-                            size_t(in.wordCount()) * sizeof(uint64_t));
-                mSelected = select(in, a);
+                mSelected = select(spooledRows(a, b), a);
                 mSelectedSlab = k;
             }
             const int64_t from = std::max(a, z0), to = std::min(b, z1);
@@ -433,6 +443,60 @@ private:
     }
     SlabHoleFill mFill;
     RowsFunction mRegion;
+};
+
+/// The slices between key slices along z (slice_interpolation.h), of a mask given whole as the
+/// rows [z0, z0 + keys.dim(2)) that hold every key: interpolation along z works slice by slice,
+/// so the rows from the first key to the last are all it needs.
+struct FilledRows {
+    int64_t z0 = 0;
+    Mask filled;  ///< empty when there are fewer than 2 keys
+    /// Rows [a, b) of the filled slices (empty outside them) as a mask of those rows.
+    Mask rows(const RunContext& ctx, int64_t a, int64_t b) const {
+        Mask out = ctx.emptyRows(a, b);
+        const int64_t from = std::max(a, z0), to = std::min(b, z0 + filled.dim(2));
+        if (from < to) setMaskRows(out, maskRows(filled, from - z0, to - z0), from - a);
+        return out;
+    }
+};
+
+/// Fill-between-slices of the mask itself (no outlines): the key slices are the mask's non-empty
+/// z slices, known after a pass over it; the rows from the first key to the last are then read
+/// back from the spool and interpolated once. The step adds the filled slices to the mask.
+class FillBetweenStage final : public GlobalStage {
+public:
+    using GlobalStage::GlobalStage;
+
+protected:
+    void scan(const Mask& slab, int64_t z0) override {
+        const int64_t words = sliceWords(slab);
+        for (int64_t z = 0; z < slab.dim(2); ++z) {
+            const uint64_t* w = slab.words() + z * words;
+            if (std::any_of(w, w + words, [](uint64_t v) { return v != 0; })) {
+                mFirst = std::min(mFirst, z0 + z);
+                mLast = std::max(mLast, z0 + z);
+            }
+        }
+    }
+    Mask select(const Mask& slab, int64_t z0) override {
+        if (!mInterpolated) {
+            if (mFirst < mLast) {
+                mFilled.z0 = mFirst;
+                mFilled.filled = interpolateSlices(spooledRows(mFirst, mLast + 1), 2, mCtx.threaded);
+            }
+            mInterpolated = true;
+        }
+        Mask out = copyRows(slab, 0, slab.dim(2), slab.geometry());
+        if (!mFilled.filled.empty())
+            combineInPlace(out, mFilled.rows(mCtx, z0, z0 + slab.dim(2)), LogicalOp::Union,
+                           mCtx.threaded);
+        return out;
+    }
+
+private:
+    int64_t mFirst = std::numeric_limits<int64_t>::max(), mLast = -1;
+    bool mInterpolated = false;
+    FilledRows mFilled;
 };
 
 /// One plane of a colour source, read by slabs, as a volume of that plane alone (index 0).
@@ -546,9 +610,16 @@ private:
                     throw InputError("a threshold classifies a scalar, but source '" +
                                      mRecipe.source.name + "' is colour; use ellipsoids");
                 break;
-            case ClassifyStep::Kind::Imported:
-                throw InputError("imported label files are not run by slabs yet; run the recipe "
-                                 "on the whole volume");
+            case ClassifyStep::Kind::Imported: {
+                // The label file is read whole, as entries on another grid are.
+                auto mask = std::make_shared<const Mask>(importedOnGrid(
+                    mResolver, s.imported, mCtx.dims, mCtx.geometry, mRecipe.source.name));
+                std::optional<LogicalOp> op;
+                if (s.mode != CombineMode::Replace) op = combineOp(s.mode);
+                return std::make_unique<CombineStage>(
+                    mCtx, prev(), i, step,
+                    [mask](int64_t z0, int64_t z1) { return maskRows(*mask, z0, z1); }, op);
+            }
         }
         return std::make_unique<ClassifyStage>(mCtx, prev(), i, step, s, *mSource, std::move(set),
                                                boxOfVoxelRegion(next, mCtx.dims));
@@ -669,9 +740,41 @@ private:
             s.mode == EditMode::Add ? LogicalOp::Union : LogicalOp::Subtract);
     }
 
-    StagePtr stage(size_t, const RecipeStep*, const RecipeStep*, const FillBetweenStep&) {
-        throw InputError("fill-between-slices is not run by slabs yet; run the recipe on the "
-                         "whole volume");
+    StagePtr stage(size_t i, const RecipeStep* step, const RecipeStep*, const FillBetweenStep& s) {
+        if (s.axis != 2)
+            throw InputError("fill-between-slices along " + axisName(s.axis) +
+                             " is not run by slabs yet (along z it is); run the recipe on the "
+                             "whole volume");
+        if (s.outlines.empty()) return std::make_unique<FillBetweenStage>(mCtx, prev(), i, step);
+        // The key outlines, on z slices, rasterised into the rows from the first to the last.
+        int64_t first = mCtx.dims[2], last = -1;
+        std::vector<Mask> slices;
+        for (size_t k = 0; k < s.outlines.size(); ++k) {
+            const Outline& o = s.outlines[k];
+            slices.push_back(rasterizePolygon(o.polygon, o.plane, mCtx.dims,
+                                              "outlines[" + std::to_string(k) + "]"));
+            if (o.plane.axis != 2)
+                throw InputError("outlines[" + std::to_string(k) + "] is on an " +
+                                 axisName(o.plane.axis) + " slice; interpolating along z by slabs "
+                                 "takes key outlines on z slices");
+            first = std::min(first, o.plane.index);
+            last = std::max(last, o.plane.index);
+        }
+        Mask keys = mCtx.emptyRows(first, last + 1);
+        for (size_t k = 0; k < s.outlines.size(); ++k) {
+            const SlicePlane plane{2, s.outlines[k].plane.index - first};
+            Mask current = extractSlice(keys, plane);
+            combineInPlace(current, slices[k], LogicalOp::Union, false);
+            insertSlice(keys, plane, current);
+        }
+        auto filled = std::make_shared<FilledRows>();
+        filled->z0 = first;
+        filled->filled = interpolateSlices(keys, 2, mCtx.threaded);
+        const RunContext* ctx = &mCtx;
+        return std::make_unique<CombineStage>(
+            mCtx, prev(), i, step,
+            [filled, ctx](int64_t z0, int64_t z1) { return filled->rows(*ctx, z0, z1); },
+            s.mode == EditMode::Add ? LogicalOp::Union : LogicalOp::Subtract);
     }
 
     /// An entry's mask on the source's grid, by rows (RecipeResolver::entryRows).

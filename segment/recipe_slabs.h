@@ -22,9 +22,11 @@
 // Memory is some slabs per stage plus the union-find's labels that touch slab faces, and the
 // spool goes to a file when a scratch directory is given.
 //
-// Not by slabs yet (an InputError before any work, naming the step): imported label files,
-// fill-between-slices, and 2-D hole filling in x or y slices; entries used by region-inside and
-// logical steps are loaded whole.
+// Fill-between-slices along z interpolates the rows from its first key slice to its last at once
+// (key outlines are known up front; the mask's own keys after a pass over it, as a global
+// step). Not by slabs yet (an InputError before any work, naming the step): fill-between-slices
+// along x or y and 2-D hole filling in x or y slices, whose planes span every slab. Imported
+// label files, and entries on another grid, are read whole.
 #pragma once
 
 #include <cstdint>

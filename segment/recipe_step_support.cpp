@@ -88,6 +88,15 @@ Mask entryOnGrid(RecipeResolver& resolver, const EntryRef& ref, const Dims& dims
     return resampleMask(m, dims, geometry, threaded);
 }
 
+Mask importedOnGrid(RecipeResolver& resolver, const ImportedLabel& ref, const Dims& dims,
+                    const Geometry& geometry, const std::string& sourceName) {
+    Mask m = resolver.importedMask(ref, dims, geometry, sourceName);
+    if (m.dims() != dims)
+        throw InputError("imported " + ref.file + " is on a " + formatDims(m.dims()) +
+                         " grid, the source on " + formatDims(dims));
+    return m;
+}
+
 void rethrowWithPrefix(const std::string& prefix) {
     try {
         throw;

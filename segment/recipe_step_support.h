@@ -40,6 +40,11 @@ void checkUntil(const Recipe& recipe, const std::optional<size_t>& until);
 Mask entryOnGrid(RecipeResolver& resolver, const EntryRef& ref, const Dims& dims,
                  const Geometry& geometry, bool threaded, std::string& note);
 
+/// The imported label's mask on the source's grid (`dims`, `geometry`), through the resolver;
+/// InputError when the resolver gives it on another grid.
+Mask importedOnGrid(RecipeResolver& resolver, const ImportedLabel& ref, const Dims& dims,
+                    const Geometry& geometry, const std::string& sourceName);
+
 /// Rethrows the current exception with `prefix` before its message, keeping its type
 /// (CancelledError passes unchanged).
 [[noreturn]] void rethrowWithPrefix(const std::string& prefix);

@@ -56,8 +56,8 @@ segment::MaskRows AtlasResolver::entryRows(const segment::EntryRef& ref, const D
     };
 }
 
-Mask AtlasResolver::importedMask(const segment::ImportedLabel& ref, const AnyVolume& source,
-                                 const std::string& sourceName) {
+Mask AtlasResolver::importedMask(const segment::ImportedLabel& ref, const Dims& dims,
+                                 const Geometry& geometry, const std::string& sourceName) {
     std::lock_guard lock(mMutex);
     std::error_code ec;
     if (!std::filesystem::is_regular_file(ref.file, ec))
@@ -85,9 +85,8 @@ Mask AtlasResolver::importedMask(const segment::ImportedLabel& ref, const AnyVol
         throw InputError(ref.file + ": the recipe takes layer " + std::to_string(ref.layer) +
                          ", but the file has " + std::to_string(f.layers.size()));
     const AnyVolume& layer = f.layers[size_t(ref.layer)];
-    interop::requireOnSourceGrid(f, size_t(ref.layer), ref.file, dimsOf(source), geometryOf(source),
-                                 sourceName);
-    return interop::maskFromLabel(layer, ref.label, geometryOf(source), ref.file);
+    interop::requireOnSourceGrid(f, size_t(ref.layer), ref.file, dims, geometry, sourceName);
+    return interop::maskFromLabel(layer, ref.label, geometry, ref.file);
 }
 
 }  // namespace cryoatlas::app

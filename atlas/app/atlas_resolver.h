@@ -42,7 +42,7 @@ public:
                                 const Geometry& geometry, bool threaded, std::string& note) override;
     /// Re-reads the label file (interop/label_file.h), refusing it when its SHA-256 is not the
     /// recipe's or its grid is not the source's.
-    Mask importedMask(const segment::ImportedLabel& ref, const AnyVolume& source,
+    Mask importedMask(const segment::ImportedLabel& ref, const Dims& dims, const Geometry& geometry,
                       const std::string& sourceName) override;
 
 private:

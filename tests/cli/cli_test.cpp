@@ -352,11 +352,19 @@ TEST_F(CliTest, CommitAndReplayBySlabsGiveTheWholeRunsVersion) {
         EXPECT_GT(s["statistics"]["voxels"].get<int64_t>(), 1000);
         EXPECT_EQ(s["recipe"], w["recipe"]) << "the same fits are recorded";
     }
-    auto replay = runCli("replay " + a() + "liver skin_by_slabs --slabs 3 --json", dir.path());
+    // An imported label volume runs by slabs too: the liver exported, imported, replayed.
+    const fs::path labels = dir / "liver.nrrd";
+    ASSERT_EQ(runCli("export " + a() + "liver --format nrrd --out '" + labels.string() + "' --quiet",
+                     dir.path()).status, 0);
+    auto imported = runCli("import " + a() + "'" + labels.string() + "' --source rgb --name liver_imported --quiet",
+                           dir.path());
+    ASSERT_EQ(imported.status, 0) << imported.err;
+    EXPECT_EQ(show("liver_imported")["maskHash"], show("liver")["maskHash"]);
+    auto replay = runCli("replay " + a() + "liver skin_by_slabs liver_imported --slabs 3 --json", dir.path());
     ASSERT_EQ(replay.status, 0) << replay.err;
     const nlohmann::json r = nlohmann::json::parse(replay.out);
     EXPECT_EQ(r["mismatched"], 0);
-    EXPECT_GE(r["matched"].get<int>(), 3);  // liver, skin_by_slabs and the fat it uses
+    EXPECT_GE(r["matched"].get<int>(), 4);  // liver, skin_by_slabs, the fat it uses, the import
 
     expectRefusedLeavingTheAtlas(
         atlas,

@@ -228,6 +228,44 @@ TEST(RecipeSlabs, RegionsEditsLogicalAndCombinedClassifications) {
     for (int64_t depth : {1, 2, 7}) expectSameAsWholeRun(r, res, depth);
 }
 
+nlohmann::json quad(double x0, double y0, double size) {
+    return {{x0, y0}, {x0 + size, y0}, {x0 + size, y0 + size * 0.7}, {x0, y0 + size}};
+}
+/// A key outline of fill-between-slices (on the step's axis).
+nlohmann::json key(int64_t slice, double x0, double y0, double size) {
+    return {{"slice", slice}, {"polygon", quad(x0, y0, size)}};
+}
+/// A polygon edit on a z slice.
+nlohmann::json zEdit(int64_t slice, double x0, double y0, double size) {
+    return {{"op", "edit"},
+            {"mode", "add"},
+            {"polygon", {{"axis", "z"}, {"slice", slice}, {"points", quad(x0, y0, size)}}}};
+}
+
+TEST(RecipeSlabs, FillBetweenSlicesAlongZFromOutlinesAndFromTheMask) {
+    Sources res = phantomSources(smallPhantom());
+    const Recipe outlines = onSource(
+        "rgb", smallPhantom().rgb,
+        {fatClass(),
+         {{"op", "fill-between-slices"},
+          {"axis", "z"},
+          {"mode", "add"},
+          {"outlines", {key(12, 20, 20, 30), key(30, 30, 25, 20), key(51, 22, 40, 35)}}},
+         {{"op", "fill-between-slices"},
+          {"axis", "z"},
+          {"mode", "remove"},
+          {"outlines", {key(20, 25, 25, 10), key(26, 28, 27, 8)}}}});
+    const Recipe fromMask = onSource(
+        "rgb", smallPhantom().rgb,
+        {zEdit(9, 10, 10, 40), zEdit(25, 30, 20, 25), zEdit(26, 35, 22, 20), zEdit(44, 20, 45, 30),
+         {{"op", "fill-between-slices"}, {"axis", "z"}},
+         {{"op", "close"}, {"radius", 1}}});
+    for (int64_t depth : {1, 2, 7, 64}) {
+        expectSameAsWholeRun(outlines, res, depth);
+        expectSameAsWholeRun(fromMask, res, depth);
+    }
+}
+
 TEST(RecipeSlabs, ComponentsAndHolesOnTheCt) {
     Sources res = phantomSources(smallPhantom());
     const AnyVolume& ct = smallPhantom().ct;
@@ -316,13 +354,13 @@ TEST(RecipeSlabs, StepsNotRunBySlabsAreRefusedBeforeAnyWork) {
     int sinkCalls = 0;
     const MaskRowsSink sink = [&](const Mask&, int64_t) { ++sinkCalls; };
     const Recipe between =
-        onSource("rgb", smallPhantom().rgb, {fatClass(), {{"op", "fill-between-slices"}, {"axis", "z"}}});
+        onSource("rgb", smallPhantom().rgb, {fatClass(), {{"op", "fill-between-slices"}, {"axis", "x"}}});
     try {
         runRecipeBySlabs(between, res, sink);
-        ADD_FAILURE() << "fill-between-slices ran by slabs";
+        ADD_FAILURE() << "fill-between-slices along x ran by slabs";
     } catch (const InputError& e) {
         EXPECT_EQ(std::string(e.what()).rfind(
-                      "steps[1] (fill-between-slices): fill-between-slices is not run by slabs", 0),
+                      "steps[1] (fill-between-slices): fill-between-slices along x is not run by slabs", 0),
                   0u)
             << e.what();
     }
