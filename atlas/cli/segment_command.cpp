@@ -1,13 +1,16 @@
-// cryoatlas segment ATLAS --recipe R.json [--until K] [--preview-z K --out preview.png] [--json]
+// cryoatlas segment ATLAS --recipe R.json [--until K] [--preview-z K --out preview.png] [--slabs N]
+//                   [--json]
 // Runs a recipe as a dry run: nothing is written to the atlas. Reports the mask's content hash,
 // voxel count, volume, bounds, component count, and each step's time, voxel count and volume;
 // --until K stops after steps[K] (0-based), which is what an editor previews. The preview draws
-// the mask's outline over the raw colours (or grey values) of slice K.
+// the mask's outline over the raw colours (or grey values) of slice K. --slabs N runs it by
+// z-slabs of N slices (the source read in place, the mask never held whole), as commit --slabs.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 
 #include "atlas/app/atlas_resolver.h"
+#include "atlas/app/commit.h"
 #include "atlas/app/recipe_result.h"
 #include "atlas/cli/context.h"
 #include "atlas/core/error.h"
@@ -22,6 +25,7 @@ struct SegmentOptions {
     std::string atlas, recipe, out;
     int64_t previewZ = -1;
     int64_t until = -1;
+    int64_t slabs = 0;
 };
 
 /// Slice z of the source as colour: RGB as is, scalars windowed to their slice range.
@@ -49,6 +53,7 @@ Volume<Rgb8> sliceColours(const AnyVolume& source, int64_t z) {
     return img;
 }
 
+/// The mask's outline (slice z of `mask`) over slice z of the source.
 void writePreview(const AnyVolume& source, const Mask& mask, int64_t z, const std::string& out) {
     Volume<Rgb8> img = sliceColours(source, z);
     const Dims& d = mask.dims();
@@ -69,18 +74,46 @@ void run(const SegmentOptions& o, Context& ctx) {
     const segment::Recipe recipe = segment::readRecipe(o.recipe);
     const store::Atlas atlas = store::Atlas::openForReading(o.atlas);
     app::AtlasResolver resolver(atlas);
-    const AnyVolume& source = resolver.source(recipe.source);  // loading is not a recipe step
-    if (o.previewZ >= dimsOf(source)[2])
+    // Loading is not a recipe step. By slabs, only the preview's slice is read beside the run.
+    std::unique_ptr<SlabReader> slabs;
+    const AnyVolume* source = nullptr;
+    if (o.slabs > 0)
+        slabs = resolver.sourceSlabs(recipe.source);
+    else
+        source = &resolver.source(recipe.source);
+    const int64_t depth = slabs ? slabs->dims()[2] : dimsOf(*source)[2];
+    if (o.previewZ >= depth)
         throw UsageError("--preview-z " + std::to_string(o.previewZ) + " is outside [0, " +
-                         std::to_string(dimsOf(source)[2] - 1) + "]");
+                         std::to_string(depth - 1) + "]");
     const auto t0 = std::chrono::steady_clock::now();
-    segment::RunOptions options;
-    if (o.until >= 0) options.until = size_t(o.until);
-    options.progress = &ctx.progress();
-    const segment::RecipeResult r =
-        ctx.execution().run([&] { return segment::runRecipe(recipe, resolver, options); });
+    segment::RecipeResult r;
+    Mask previewRows;  // by slabs: the rows holding the preview's slice
+    if (slabs) {
+        segment::SlabRunOptions options = app::slabRunOptions(atlas, o.slabs, ctx.execution());
+        if (o.until >= 0) options.until = size_t(o.until);
+        r = ctx.execution().run([&] {
+            return segment::runRecipeBySlabs(
+                recipe, resolver,
+                [&](const Mask& rows, int64_t z0) {
+                    if (o.previewZ >= z0 && o.previewZ < z0 + rows.dim(2))
+                        previewRows = maskRows(rows, o.previewZ - z0, o.previewZ - z0 + 1);
+                },
+                options);
+        });
+    } else {
+        segment::RunOptions options;
+        if (o.until >= 0) options.until = size_t(o.until);
+        options.progress = &ctx.progress();
+        r = ctx.execution().run([&] { return segment::runRecipe(recipe, resolver, options); });
+    }
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (o.previewZ >= 0) writePreview(source, r.mask, o.previewZ, o.out);
+    if (o.previewZ >= 0 && slabs) {
+        AnyVolume slice = makeVolume(slabs->type(), {slabs->dims()[0], slabs->dims()[1], 1});
+        slabs->read(o.previewZ, slice, Progress::none(), true);
+        writePreview(slice, previewRows, 0, o.out);
+    } else if (o.previewZ >= 0) {
+        writePreview(*source, r.mask, o.previewZ, o.out);
+    }
 
     std::string text;
     char line[256];
@@ -129,6 +162,10 @@ void addSegmentCommand(CLI::App& app, Context& ctx) {
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("--preview-z", o->previewZ, "slice to preview");
     cmd->add_option("--out", o->out, "preview PNG: the mask outline over the raw slice");
+    cmd->add_option("--slabs", o->slabs,
+                    "run by z-slabs of N slices, the source read in place and the mask never held "
+                    "whole (sources larger than memory); the same hash")
+        ->check(CLI::Range(int64_t(1), int64_t(1) << 20));
     addCommonOptions(*cmd, ctx, true);
     cmd->callback([o, &ctx] { run(*o, ctx); });
 }

@@ -2,6 +2,8 @@
 // and bad input that leaves the atlas exactly as it was.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <nlohmann/json.hpp>
 
 #include "atlas/core/hash.h"
@@ -352,6 +354,20 @@ TEST_F(CliTest, CommitAndReplayBySlabsGiveTheWholeRunsVersion) {
         EXPECT_GT(s["statistics"]["voxels"].get<int64_t>(), 1000);
         EXPECT_EQ(s["recipe"], w["recipe"]) << "the same fits are recorded";
     }
+    // The dry run by slabs: the same report and the same preview image.
+    auto bytes = [](const fs::path& p) {
+        std::ifstream f(p, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(f), {});
+    };
+    auto dryWhole = runCli("segment " + a() + recipe("liver") + "--preview-z 40 --out '" +
+                               (dir / "whole.png").string() + "' --json", dir.path());
+    auto drySlabs = runCli("segment " + a() + recipe("liver") + "--slabs 6 --preview-z 40 --out '" +
+                               (dir / "slabs.png").string() + "' --json", dir.path());
+    ASSERT_EQ(dryWhole.status, 0) << dryWhole.err;
+    ASSERT_EQ(drySlabs.status, 0) << drySlabs.err;
+    EXPECT_EQ(nlohmann::json::parse(drySlabs.out)["hash"], nlohmann::json::parse(dryWhole.out)["hash"]);
+    EXPECT_EQ(bytes(dir / "slabs.png"), bytes(dir / "whole.png"));
+
     // An imported label volume runs by slabs too: the liver exported, imported, replayed.
     const fs::path labels = dir / "liver.nrrd";
     ASSERT_EQ(runCli("export " + a() + "liver --format nrrd --out '" + labels.string() + "' --quiet",
