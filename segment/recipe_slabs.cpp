@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <cstring>
 #include <future>
 #include <limits>
@@ -529,7 +528,7 @@ class SlabRun {
 public:
     SlabRun(const Recipe& recipe, RecipeResolver& resolver, const SlabRunOptions& options,
             RecipeResult& out)
-        : mRecipe(recipe), mResolver(resolver), mOptions(options), mOut(out),
+        : mRecipe(recipe), mResolver(resolver), mOut(out),
           mSource(resolver.sourceSlabs(recipe.source)) {
         mCtx.dims = mSource->dims();
         mCtx.geometry = mSource->geometry();
@@ -799,7 +798,6 @@ private:
 
     const Recipe& mRecipe;
     RecipeResolver& mResolver;
-    const SlabRunOptions& mOptions;
     RecipeResult& mOut;
     std::unique_ptr<SlabReader> mSource;
     std::map<std::string, std::unique_ptr<SlabReader>> mOutlineSources;
