@@ -3,18 +3,22 @@
 // exception type, a HarnessFailure) is a finding. Accepted volumes must survive a round trip
 // through writeNrrd (raw) and readNrrd: same type, dims and voxel bytes, the same geometry to
 // 1e-9, because whatever cryoatlas reads it must be able to store and read back (sources are kept
-// as NRRD blobs). Used by fuzz/fuzz_*.cpp and by tests/ingest/fuzz_regression_test.cpp.
+// as NRRD blobs). Volume files must also read the same by slabs, the route large sources take
+// into an atlas. Used by fuzz/fuzz_*.cpp and by tests/ingest/fuzz_regression_test.cpp.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "atlas/core/error.h"
+#include "atlas/core/slab_reader.h"
 #include "atlas/core/volume.h"
 #include "fuzz/harness/scratch.h"
 #include "ingest/metaimage.h"
@@ -128,6 +132,38 @@ inline void feedNifti(std::string_view input) {
 
 /// The first byte picks the file name's extension (readVolumeFile dispatches on it; some are
 /// not volume files at all), the rest is the file as for feedNrrd.
+/// Throws HarnessFailure unless the slab reader of `path` (openVolumeFile, which inflates
+/// compressed data as it streams, where the whole-volume readers inflate in memory) gives
+/// `whole`'s type, dims and bytes: by slabs of 1 and of 3 slices, and slab 0 again after the
+/// last (a compressed stream starts over).
+inline void checkSlabsMatch(const std::filesystem::path& path, const AnyVolume& whole) {
+    std::unique_ptr<SlabReader> reader;
+    try {
+        reader = ingest::openVolumeFile(path);
+    } catch (const Error& e) {
+        throw HarnessFailure(std::string("read whole, but its slab reader refused it: ") + e.what());
+    }
+    const Dims& d = dimsOf(whole);
+    if (reader->type() != voxelTypeOf(whole) || reader->dims() != d)
+        throw HarnessFailure("the slab reader gives another voxel type or dims than the whole read");
+    const size_t sliceBytes = size_t(d[0] * d[1]) * voxelBytes(voxelTypeOf(whole));
+    auto readAndCompare = [&](int64_t z0, int64_t n) {
+        AnyVolume slab = makeVolume(voxelTypeOf(whole), {d[0], d[1], n});
+        try {
+            reader->read(z0, slab, Progress::none(), false);
+        } catch (const Error& e) {
+            throw HarnessFailure("read whole, but slab " + std::to_string(z0) + " +" +
+                                 std::to_string(n) + " was refused: " + e.what());
+        }
+        if (std::memcmp(bytesOf(slab), bytesOf(whole) + size_t(z0) * sliceBytes, size_t(n) * sliceBytes) != 0)
+            throw HarnessFailure("slab " + std::to_string(z0) + " +" + std::to_string(n) +
+                                 " differs from the whole read");
+    };
+    for (int64_t depth : {int64_t(1), int64_t(3)})
+        for (int64_t z0 = 0; z0 < d[2]; z0 += depth) readAndCompare(z0, std::min(depth, d[2] - z0));
+    if (d[2] > 0) readAndCompare(0, 1);
+}
+
 inline void feedVolumeFile(std::string_view input) {
     static const char* const kNames[] = {"in.nrrd", "in.nhdr", "in.mhd", "in.mha",   "in.nii",
                                          "in.nii.gz", "IN.NRRD", "in.gz", "in.txt", ".nrrd"};
@@ -145,6 +181,7 @@ inline void feedVolumeFile(std::string_view input) {
     }
     if (!known) throw HarnessFailure(name + ": not a volume file, but it was read");
     checkNrrdRoundTrip(v);
+    checkSlabsMatch(path, v);
 }
 
 /// Byte 0 picks the slice width (1..16, or an invalid layout when its top bit is set), byte 1
