@@ -543,18 +543,15 @@ int main(int argc, char** argv) {
                     static_cast<long long>(l.fetch.bricks), cryoatlas::bench::median(l.fetches));
     std::printf("(sweeps and fetches: medians of 3 rounds, the layouts alternating, each from an evicted cache)\n");
     std::printf("\n| process | peak RssAnon | peak RSS (VmHWM) | goal RssAnon |\n|---|---|---|---|\n");
-    std::printf("| `phantom --into` | %.0f MiB | %.0f MiB | <= 4096 MiB (%s) |\n",
-                double(gen.peakAnonKiB) / 1024, double(gen.peakRssKiB) / 1024,
-                gen.peakAnonKiB <= 4 * 1024 * 1024 ? "met" : "missed");
-    std::printf("| `ingest` | %.0f MiB | %.0f MiB | <= 4096 MiB (%s) |\n",
-                double(ing.peakAnonKiB) / 1024, double(ing.peakRssKiB) / 1024,
-                ing.peakAnonKiB <= 4 * 1024 * 1024 ? "met" : "missed");
-    std::printf("| 6-step `commit --slabs` | %.0f MiB | %.0f MiB | <= 4096 MiB (%s) |\n",
-                double(six.peakAnonKiB) / 1024, double(six.peakRssKiB) / 1024,
-                six.peakAnonKiB <= 4 * 1024 * 1024 ? "met" : "missed");
-    std::printf("| its `replay --slabs` | %.0f MiB | %.0f MiB | <= 4096 MiB (%s) |\n",
-                double(rep.peakAnonKiB) / 1024, double(rep.peakRssKiB) / 1024,
-                rep.peakAnonKiB <= 4 * 1024 * 1024 ? "met" : "missed");
+    const auto memoryRow = [](const char* process, const Run& r) {
+        std::printf("| %s | %.0f MiB | %.0f MiB | <= 4096 MiB (%s) |\n", process,
+                    double(r.peakAnonKiB) / 1024, double(r.peakRssKiB) / 1024,
+                    r.peakAnonKiB <= 4 * 1024 * 1024 ? "met" : "missed");
+    };
+    memoryRow("`phantom --into`", gen);
+    memoryRow("`ingest`", ing);
+    memoryRow("6-step `commit --slabs`", six);
+    memoryRow("its `replay --slabs`", rep);
     if (cgroup.dir.empty())
         std::printf("(no memory cgroup could be made here: the recipe ran without the 6 GiB limit)\n");
     else

@@ -12,6 +12,7 @@
 #include "segment/recipe.h"
 #include "segment/recipe_preview.h"
 #include "segment/recipe_runner.h"
+#include "support/phantom_sources.h"
 
 using namespace cryoatlas;
 using namespace cryoatlas::segment;
@@ -19,23 +20,6 @@ using namespace cryoatlas::segment;
 namespace {
 
 namespace fs = std::filesystem;
-
-class PhantomSource : public RecipeResolver {
-public:
-    explicit PhantomSource(const ingest::Phantom& p) : mRgb(p.rgb), mCt(p.ct) {}
-    const AnyVolume& source(const SourceRef& ref) override {
-        if (ref.name == "rgb") return mRgb;
-        if (ref.name == "ct") return mCt;
-        throw NotFoundError("no source " + ref.name);
-    }
-    Mask entryMask(const EntryRef& ref) override {
-        const fs::path path = fs::path(CRYOATLAS_SOURCE_DIR) / "examples" / "phantom" / (ref.name + ".recipe.json");
-        return runRecipe(readRecipe(path.string()), *this).mask;
-    }
-
-private:
-    AnyVolume mRgb, mCt;
-};
 
 const ingest::Phantom& phantom() {
     static const ingest::Phantom p = [] {
@@ -82,7 +66,7 @@ nlohmann::json fatClass() {
 }
 
 TEST(RecipePreview, LocalStepsRunOnSlabsAndMatchTheWholeRun) {
-    PhantomSource res(phantom());
+    test::Sources res = test::phantomSources(phantom());
     const std::vector<SlicePlane> planes = {{2, 32}, {1, 40}, {0, 50}, {2, 0}, {0, 95}};
     const Recipe r = onPhantom({fatClass(),
                                 {{"op", "erode"}, {"radius", 1}},
@@ -95,7 +79,7 @@ TEST(RecipePreview, LocalStepsRunOnSlabsAndMatchTheWholeRun) {
 }
 
 TEST(RecipePreview, GlobalStepsAfterARegionRunOnItsBox) {
-    PhantomSource res(phantom());
+    test::Sources res = test::phantomSources(phantom());
     const std::vector<SlicePlane> planes = {{2, 30}, {1, 45}, {0, 40}};
     const Recipe r = onPhantom({fatClass(),
                                 {{"op", "region"}, {"box", {{"min", {10, 20, 15}}, {"max", {60, 70, 45}}}}},
@@ -107,13 +91,13 @@ TEST(RecipePreview, GlobalStepsAfterARegionRunOnItsBox) {
 }
 
 TEST(RecipePreview, GlobalStepsWithoutARegionRunOnTheWholeVolume) {
-    PhantomSource res(phantom());
+    test::Sources res = test::phantomSources(phantom());
     const Recipe r = onPhantom({fatClass(), {{"op", "components"}, {"select", "largest"}}});
     expectSameAsWholeRun(r, res, {{2, 30}}, PreviewResult::Plan::WholeVolume);
 }
 
 TEST(RecipePreview, EditsAndBrushesAreShiftedIntoTheirWindows) {
-    PhantomSource res(phantom());
+    test::Sources res = test::phantomSources(phantom());
     const std::vector<SlicePlane> planes = {{2, 20}, {1, 30}, {0, 33}};
     const Recipe r = onPhantom(
         {fatClass(),
@@ -128,7 +112,7 @@ TEST(RecipePreview, ExampleRecipesOnTheDefaultPhantom) {
     // The shipped recipes pin the default phantom; each previewed on three slices through its
     // own seed equals the whole run there.
     static const ingest::Phantom full = ingest::makePhantom(ingest::PhantomOptions{});
-    PhantomSource res(full);
+    test::Sources res = test::phantomSources(full);
     for (const char* name : {"kidney_left", "liver", "vertebra_ct", "skin"}) {
         SCOPED_TRACE(name);
         const fs::path path = fs::path(CRYOATLAS_SOURCE_DIR) / "examples" / "phantom" / (std::string(name) + ".recipe.json");

@@ -17,6 +17,7 @@
 #include "segment/recipe.h"
 #include "segment/recipe_runner.h"
 #include "segment/recipe_slabs.h"
+#include "support/phantom_sources.h"
 
 using namespace cryoatlas;
 using namespace cryoatlas::segment;
@@ -25,37 +26,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// Sources by name ("rgb", "ct", or any added), entries NAME@1 as the whole run of
-/// examples/phantom/NAME.recipe.json.
-class Sources : public RecipeResolver {
-public:
-    void add(const std::string& name, AnyVolume v) { mVolumes[name] = std::move(v); }
-    const AnyVolume& source(const SourceRef& ref) override {
-        const auto it = mVolumes.find(ref.name);
-        if (it == mVolumes.end()) throw NotFoundError("no source " + ref.name);
-        return it->second;
-    }
-    Mask entryMask(const EntryRef& ref) override {
-        const fs::path path =
-            fs::path(CRYOATLAS_SOURCE_DIR) / "examples" / "phantom" / (ref.name + ".recipe.json");
-        if (ref.version != 1 || !fs::exists(path)) throw NotFoundError("no entry " + ref.name);
-        auto it = mEntries.find(ref.name);
-        if (it == mEntries.end())
-            it = mEntries.emplace(ref.name, runRecipe(readRecipe(path.string()), *this).mask).first;
-        return it->second;
-    }
-
-private:
-    std::map<std::string, AnyVolume> mVolumes;
-    std::map<std::string, Mask> mEntries;
-};
-
-Sources phantomSources(const ingest::Phantom& p) {
-    Sources s;
-    s.add("rgb", p.rgb);
-    s.add("ct", p.ct);
-    return s;
-}
+using test::phantomSources;
+using test::Sources;
 
 const ingest::Phantom& defaultPhantom() {
     static const ingest::Phantom p = ingest::makePhantom(ingest::PhantomOptions{});
