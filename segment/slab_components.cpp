@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "atlas/core/byte_pack.h"
 #include "atlas/core/error.h"
 #include "segment/component_runs.h"
 #include "segment/hole_runs.h"
@@ -37,7 +38,8 @@ bool SlabComponents::WorseLast::operator()(const Candidate& a, const Candidate& 
 }
 
 SlabComponents::SlabComponents(const Dims& dims, const Geometry& geometry,
-                               const ComponentChoice& choice, bool threaded)
+                               const ComponentChoice& choice, bool threaded,
+                               std::optional<SlabPart> part)
     : mDims(dims), mChoice(choice), mThreaded(threaded) {
     using Mode = ComponentChoice::Mode;
     if (choice.mode == Mode::Seeds || choice.mode == Mode::RemoveSeeds) {
@@ -45,7 +47,7 @@ SlabComponents::SlabComponents(const Dims& dims, const Geometry& geometry,
         for (const VoxelIndex& s : mSeeds) checkSeedInside(s, dims);
     }
     checkChoiceNumbers(choice);
-    mFaces = std::make_unique<SlabFaceUnion>(dims, choice.connectivity, "slab components");
+    mFaces = std::make_unique<SlabFaceUnion>(dims, choice.connectivity, "slab components", part);
     if (mFaces->complete()) decideSpanningComponents();  // no planes: no slabs will come
 }
 
@@ -131,6 +133,32 @@ void SlabComponents::decideSpanningComponents() {
     }
 }
 
+std::string SlabComponents::summary() const {
+    BytePacker p;
+    p.put(mFaces->summary());
+    std::vector<Candidate> best;
+    for (auto q = mBest; !q.empty(); q.pop()) best.push_back(q.top());
+    p.put(best);
+    return p.take();
+}
+
+void SlabComponents::merge(const std::vector<std::string>& summaries) {
+    std::vector<std::string> faces;
+    std::vector<std::vector<Candidate>> best;
+    for (const std::string& s : summaries) {
+        ByteUnpacker u(s);
+        faces.push_back(u.getString());
+        best.push_back(u.getVector<Candidate>());
+    }
+    const std::vector<int64_t> labelBases = mFaces->merge(faces);
+    // Each part ranked its own whole components by part-local provisional indices; the best of
+    // the whole are among the best of the parts.
+    mBest = {};
+    for (size_t k = 0; k < best.size(); ++k)
+        for (const Candidate& c : best[k]) offer(c.size, c.id + labelBases[k]);
+    decideSpanningComponents();
+}
+
 int64_t SlabComponents::componentCount() const { return mFaces->componentCount(); }
 
 Mask SlabComponents::select(const Mask& slab, int64_t z0) {
@@ -170,11 +198,16 @@ Mask SlabComponents::select(const Mask& slab, int64_t z0) {
     return out;
 }
 
-SlabHoleFill::SlabHoleFill(const Dims& dims, Connectivity background, bool threaded)
+SlabHoleFill::SlabHoleFill(const Dims& dims, Connectivity background, bool threaded,
+                           std::optional<SlabPart> part)
     : mDims(dims),
       mBackground(background),
       mThreaded(threaded),
-      mFaces(std::make_unique<SlabFaceUnion>(dims, background, "slab fill holes")) {}
+      mFaces(std::make_unique<SlabFaceUnion>(dims, background, "slab fill holes", part)) {}
+
+std::string SlabHoleFill::summary() const { return mFaces->summary(); }
+
+void SlabHoleFill::merge(const std::vector<std::string>& summaries) { mFaces->merge(summaries); }
 
 SlabHoleFill::~SlabHoleFill() = default;
 SlabHoleFill::SlabHoleFill(SlabHoleFill&&) noexcept = default;

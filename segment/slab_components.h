@@ -17,7 +17,9 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <queue>
+#include <string>
 #include <vector>
 
 #include "atlas/core/geometry.h"
@@ -27,6 +29,14 @@
 namespace cryoatlas::segment {
 
 class SlabFaceUnion;
+
+/// Planes begin .. end - 1 of the volume: the part of the z range that one process of a run
+/// shared by processes (core/ranks.h) scans. Each part's scans end with summary(); every process
+/// then merge()s all the summaries, in z order, and pass 2 may revisit any part's slabs.
+struct SlabPart {
+    int64_t begin = 0;
+    int64_t end = 0;
+};
 
 /// Component selection over a mask that arrives as z-slabs. Pass 1: scan() every slab in order
 /// (contiguous from z = 0 to dims.z; any slab depths >= 1, possibly differing). Then pass 2:
@@ -41,14 +51,19 @@ public:
     /// size, count), with the same messages; a seed on background throws from the scan() of its
     /// slab, with the same message.
     SlabComponents(const Dims& dims, const Geometry& geometry, const ComponentChoice& choice,
-                   bool threaded = true);
+                   bool threaded = true, std::optional<SlabPart> part = std::nullopt);
     ~SlabComponents();
     SlabComponents(SlabComponents&&) noexcept;
     SlabComponents& operator=(SlabComponents&&) noexcept;
 
     /// Pass 1 for the slab of planes z0 .. z0 + slab.dim(2) - 1.
     void scan(const Mask& slab, int64_t z0);
-    /// The number of components of the whole mask; UsageError before the last scan.
+    /// Of a part, after its last scan: what merge() needs (the face labels' union-find and the
+    /// part's best whole components).
+    std::string summary() const;
+    /// Every part's summary, in z order: from here on as if every slab had been scanned here.
+    void merge(const std::vector<std::string>& summaries);
+    /// The number of components of the whole mask; UsageError before the last scan (or merge).
     int64_t componentCount() const;
     /// Pass 2: the kept voxels of the slab at z0.
     Mask select(const Mask& slab, int64_t z0);
@@ -85,12 +100,16 @@ private:
 /// UsageError.
 class SlabHoleFill {
 public:
-    SlabHoleFill(const Dims& dims, Connectivity background, bool threaded = true);
+    SlabHoleFill(const Dims& dims, Connectivity background, bool threaded = true,
+                 std::optional<SlabPart> part = std::nullopt);
     ~SlabHoleFill();
     SlabHoleFill(SlabHoleFill&&) noexcept;
     SlabHoleFill& operator=(SlabHoleFill&&) noexcept;
 
     void scan(const Mask& slab, int64_t z0, const Mask* region);
+    /// Parts, as SlabComponents.
+    std::string summary() const;
+    void merge(const std::vector<std::string>& summaries);
     /// The slab with its holes filled (the slab's geometry).
     Mask fill(const Mask& slab, int64_t z0, const Mask* region);
 

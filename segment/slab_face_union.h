@@ -20,22 +20,33 @@
 // scan time and combined into the roots after the last slab: component sizes, seeds, or "touches
 // the border" for hole filling. Memory is about 30 bytes per face label plus one record per slab;
 // nothing grows with the voxels of the whole mask. Internal to segment.
+//
+// Parts. Processes that share a run (core/ranks.h) each scan the slabs of their own part of the
+// z range, then exchange summary()s and merge() them: the union-finds of the parts are put end
+// to end (face labels and provisional indices offset by those of the earlier parts, which keeps
+// both in raster order) and the last plane of each part is joined to the first of the next, as a
+// scan would have joined them. The merged state is the one a single scan over the same slabs
+// builds, on every process.
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "atlas/core/volume.h"
 #include "segment/component_runs.h"
 #include "segment/components.h"
+#include "segment/slab_components.h"
 
 namespace cryoatlas::segment {
 
 class SlabFaceUnion {
 public:
-    /// The volume's dims; `what` names the operation in error messages.
-    SlabFaceUnion(const Dims& dims, Connectivity connectivity, std::string what);
+    /// The volume's dims; `what` names the operation in error messages. With `part`, only the
+    /// slabs of planes part.begin .. part.end - 1 are scanned here, and merge() completes it.
+    SlabFaceUnion(const Dims& dims, Connectivity connectivity, std::string what,
+                  std::optional<SlabPart> part = std::nullopt);
 
     /// UsageError unless a slab of `slabDims` at z0 is the next one of pass 1 (z0 where the last
     /// scanned slab ended, dims (dims.x, dims.y, depth >= 1), ending at or before dims.z).
@@ -54,8 +65,19 @@ public:
     /// the previous slab's last plane. After the slab that ends the volume, the sets are final.
     /// UsageError as checkScan.
     SlabFaces scan(const ComponentRuns& t, int64_t z0, const std::vector<uint8_t>& localFlags);
-    /// True once every slab has been scanned (at once for a volume of no planes).
-    bool complete() const { return mScannedTo == mDims[2]; }
+    /// True once every slab of the volume has been scanned (at once for a volume of no planes),
+    /// or a part's state merged.
+    bool complete() const { return mComplete; }
+    /// True once every slab of this part (of the volume, when there are no parts) was scanned.
+    bool partScanned() const { return mScannedTo == mPart.end; }
+
+    /// After the part's last slab: what merge() needs of it. UsageError before, or without part.
+    std::string summary() const;
+    /// Every part's summary, in z order (covering the volume): the whole volume's state, as a
+    /// scan of every slab would leave it. Returns each part's first provisional index (the labels
+    /// of the parts before it). UsageError unless this is a part whose slabs were all scanned, and
+    /// for summaries that do not cover the volume in order.
+    std::vector<int64_t> merge(const std::vector<std::string>& summaries);
     /// The number of components of the whole mask. UsageError before complete().
     int64_t componentCount() const;
 
@@ -68,10 +90,10 @@ public:
     bool flag(int64_t face) const { return mFlag[size_t(face)] != 0; }
     int64_t provisional(int64_t face) const { return mProvisional[size_t(face)]; }
 
-    /// UsageError unless complete() and a slab of `slabDims` at z0 is the next one of pass 2
-    /// (the same z0 and depth as pass 1's slab of the same position).
+    /// UsageError unless complete() and a slab of `slabDims` at z0 is one of pass 1's (the same
+    /// z0 and depth; any part's, in any order).
     void checkRevisit(const Dims& slabDims, int64_t z0) const;
-    /// Pass 2 for the labelling `t` of the next slab, at z0: its faces. UsageError as
+    /// Pass 2 for the labelling `t` of the slab at z0: its faces. UsageError as
     /// checkRevisit, or when `t` has another number of labels than in pass 1 (other data).
     SlabFaces revisit(const ComponentRuns& t, int64_t z0);
 
@@ -85,10 +107,25 @@ private:
         std::vector<uint32_t> localIds;  // face labels' local ids, ascending
     };
 
+    /// One plane's runs, row y being runs[rowStart[y] .. rowStart[y + 1]), labelled by face
+    /// index minus a base.
+    struct PlaneRuns {
+        std::vector<int64_t> rowStart;
+        std::vector<ComponentRun> runs;
+    };
+
     void unite(int64_t a, int64_t b);
     void finish();
+    /// Joins the runs of `cur` (face index: curFace(label)) to those of the plane before it.
+    template <class CurFace>
+    void joinToPrevious(const int64_t* curStart, const ComponentRun* curRuns, CurFace&& curFace,
+                        const PlaneRuns& prev, int64_t prevBase);
+    const SlabRecord& recordAt(const Dims& slabDims, int64_t z0) const;
 
     Dims mDims;
+    SlabPart mPart;
+    bool mIsPart = false;
+    bool mComplete = false;
     std::vector<NeighbourRow> mFaceRows;  // the dz = -1 rows of the connectivity
     std::string mWhat;
 
@@ -100,13 +137,12 @@ private:
     int64_t mScannedTo = 0;
     int64_t mLabels = 0;  // labels of all slabs scanned so far
     int64_t mMerges = 0;  // unions that joined two sets
-    size_t mRevisited = 0;
 
-    // The previous slab's last plane: runs of row y are mPrevRuns[mPrevRowStart[y] ..
-    // mPrevRowStart[y + 1]), labelled by face index minus mPrevFirstFace.
-    std::vector<int64_t> mPrevRowStart;
-    std::vector<ComponentRun> mPrevRuns;
+    // The previous slab's last plane, labelled by face index minus mPrevFirstFace; of a part,
+    // also its first plane when the part starts inside the volume (labelled by face index).
+    PlaneRuns mPrev;
     int64_t mPrevFirstFace = 0;
+    PlaneRuns mPartFirst;
 };
 
 }  // namespace cryoatlas::segment

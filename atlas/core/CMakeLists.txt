@@ -12,6 +12,7 @@ cryoatlas_module(core
     mask_stats.cpp
     parallel.cpp
     progress.cpp
+    ranks.cpp
     row_spool.cpp
     slab_reader.cpp
     text.cpp

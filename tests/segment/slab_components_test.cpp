@@ -91,7 +91,51 @@ Mask slabFill(const Mask& m, Connectivity bg, const Mask* region, const Partitio
     return out;
 }
 
-// The slab selection equals the in-memory one on every partition; the count too.
+// Processes' parts of 0 .. nz (each non-empty): two halves; three uneven parts with a one-plane
+// part first; and one-plane parts at both ends. Volumes too thin for a split get none.
+std::vector<std::vector<SlabPart>> partsOf(int64_t nz) {
+    std::vector<std::vector<SlabPart>> out;
+    if (nz >= 2) out.push_back({{0, nz / 2}, {nz / 2, nz}});
+    if (nz >= 5) out.push_back({{0, 1}, {1, nz / 3 + 1}, {nz / 3 + 1, nz}});
+    if (nz >= 4) out.push_back({{0, 1}, {1, nz - 1}, {nz - 1, nz}});
+    return out;
+}
+
+std::string describe(const std::vector<SlabPart>& parts) {
+    std::string s = "parts";
+    for (const SlabPart& p : parts) s += " " + std::to_string(p.begin) + ".." + std::to_string(p.end);
+    return s;
+}
+
+// As the processes of one run: each part scanned by its own object in slabs of `pattern`, the
+// summaries merged by every part, and pass 2 of each slab by the next part's object (pass 2 may
+// revisit any part's slabs).
+template <class Slabwise, class Make, class Scan, class Pass2>
+Mask byParts(const Mask& m, const std::vector<SlabPart>& parts,
+             const std::vector<int64_t>& pattern, Make&& make, Scan&& scan, Pass2&& pass2,
+             std::vector<Slabwise>& objects) {
+    std::vector<Partition> slabs;
+    std::vector<std::string> summaries;
+    for (const SlabPart& part : parts) {
+        objects.push_back(make(part));
+        Partition p = partitionOf(part.end - part.begin, pattern);
+        for (auto& [z0, d] : p) {
+            z0 += part.begin;
+            scan(objects.back(), slabOf(m, z0, d), z0);
+        }
+        slabs.push_back(std::move(p));
+        summaries.push_back(objects.back().summary());
+    }
+    for (Slabwise& o : objects) o.merge(summaries);
+    Mask out(m.dims(), m.geometry());
+    for (size_t k = 0; k < parts.size(); ++k)
+        for (const auto& [z0, d] : slabs[k])
+            putSlab(out, pass2(objects[(k + 1) % objects.size()], slabOf(m, z0, d), z0), z0);
+    return out;
+}
+
+// The slab selection equals the in-memory one on every partition, and split into processes'
+// parts; the count too.
 void expectSameSelection(const Mask& m, const ComponentChoice& choice, const std::string& what) {
     const ComponentSelection whole = selectComponentsCounted(m, choice);
     for (const std::vector<int64_t>& pattern : kPatterns) {
@@ -100,6 +144,23 @@ void expectSameSelection(const Mask& m, const ComponentChoice& choice, const std
             << what << ", " << describe(pattern) << ": " << slabs.mask.count() << " voxels kept, "
             << whole.mask.count() << " in memory";
         EXPECT_EQ(slabs.componentCount, whole.componentCount) << what << ", " << describe(pattern);
+        for (const std::vector<SlabPart>& parts : partsOf(m.dim(2))) {
+            std::vector<SlabComponents> objects;
+            const Mask kept = byParts(
+                m, parts, pattern,
+                [&](const SlabPart& part) {
+                    return SlabComponents(m.dims(), m.geometry(), choice, true, part);
+                },
+                [](SlabComponents& o, const Mask& slab, int64_t z0) { o.scan(slab, z0); },
+                [](SlabComponents& o, const Mask& slab, int64_t z0) { return o.select(slab, z0); },
+                objects);
+            EXPECT_TRUE(kept.sameBits(whole.mask))
+                << what << ", " << describe(pattern) << ", " << describe(parts) << ": "
+                << kept.count() << " voxels kept, " << whole.mask.count() << " in memory";
+            for (const SlabComponents& o : objects)
+                EXPECT_EQ(o.componentCount(), whole.componentCount)
+                    << what << ", " << describe(pattern) << ", " << describe(parts);
+        }
     }
 }
 
@@ -110,6 +171,27 @@ void expectSameFill(const Mask& m, Connectivity bg, const Mask* region, const st
         EXPECT_TRUE(slabs.sameBits(whole))
             << what << ", " << describe(pattern) << ": " << slabs.count() << " voxels, "
             << whole.count() << " in memory";
+        for (const std::vector<SlabPart>& parts : partsOf(m.dim(2))) {
+            std::vector<SlabHoleFill> objects;
+            auto regionSlab = [&](const Mask& slab, int64_t z0) {
+                return region ? slabOf(*region, z0, slab.dim(2)) : Mask();
+            };
+            const Mask filled = byParts(
+                m, parts, pattern,
+                [&](const SlabPart& part) { return SlabHoleFill(m.dims(), bg, true, part); },
+                [&](SlabHoleFill& o, const Mask& slab, int64_t z0) {
+                    const Mask r = regionSlab(slab, z0);
+                    o.scan(slab, z0, region ? &r : nullptr);
+                },
+                [&](SlabHoleFill& o, const Mask& slab, int64_t z0) {
+                    const Mask r = regionSlab(slab, z0);
+                    return o.fill(slab, z0, region ? &r : nullptr);
+                },
+                objects);
+            EXPECT_TRUE(filled.sameBits(whole))
+                << what << ", " << describe(pattern) << ", " << describe(parts) << ": "
+                << filled.count() << " voxels, " << whole.count() << " in memory";
+        }
     }
 }
 
@@ -394,7 +476,8 @@ TEST(SlabComponents, SlabsOutOfOrderOrOfOtherDimsThrow) {
     sc.scan(slabOf(m, 4, 8), 4);
     EXPECT_THROW(sc.scan(slabOf(m, 11, 1), 12), UsageError);  // one too many
     EXPECT_THROW(sc.select(slabOf(m, 0, 3), 0), UsageError);  // another depth than pass 1
-    EXPECT_THROW(sc.select(slabOf(m, 4, 8), 4), UsageError);  // out of order
+    EXPECT_THROW(sc.select(slabOf(m, 2, 4), 2), UsageError);  // a slab pass 1 did not scan
+    EXPECT_TRUE(sc.select(slabOf(m, 4, 8), 4).dims() == (Dims{20, 10, 8}));  // any order
     // Other data in pass 2 than in pass 1 is caught when the label counts differ.
     Mask other = slabOf(m, 0, 4);
     other.set(0, 0, 0, !other.get(0, 0, 0));
@@ -408,6 +491,26 @@ TEST(SlabComponents, SlabsOutOfOrderOrOfOtherDimsThrow) {
     EXPECT_THROW(f.fill(slabOf(m, 0, 4), 0, nullptr), UsageError);
     const Mask wrongRegion({20, 10, 3});
     EXPECT_THROW(f.scan(slabOf(m, 0, 4), 0, &wrongRegion), InputError);
+}
+
+TEST(SlabComponents, PartsMergeOnlyWhenCompleteAndInOrder) {
+    const Mask m = randomMask({20, 10, 12}, 0.3, 1);
+    const ComponentChoice ch = ComponentChoice::largest();
+    SlabComponents a(m.dims(), m.geometry(), ch, true, SlabPart{0, 6});
+    SlabComponents b(m.dims(), m.geometry(), ch, true, SlabPart{6, 12});
+    EXPECT_THROW(a.summary(), UsageError);  // before the part's last slab
+    EXPECT_THROW(b.scan(slabOf(m, 0, 6), 0), UsageError);  // outside the part
+    EXPECT_THROW(a.scan(slabOf(m, 0, 7), 0), UsageError);  // past the part's end
+    a.scan(slabOf(m, 0, 6), 0);
+    b.scan(slabOf(m, 6, 6), 6);
+    EXPECT_THROW(a.select(slabOf(m, 0, 6), 0), UsageError);  // before the merge
+    EXPECT_THROW(a.merge({b.summary(), a.summary()}), UsageError);  // out of z order
+    EXPECT_THROW(a.merge({a.summary()}), UsageError);               // not the whole volume
+    EXPECT_THROW(SlabComponents(m.dims(), m.geometry(), ch, true, SlabPart{3, 13}), UsageError);
+    const std::vector<std::string> all{a.summary(), b.summary()};
+    a.merge(all);
+    EXPECT_THROW(a.merge(all), UsageError);  // once
+    EXPECT_EQ(a.componentCount(), selectComponentsCounted(m, ch).componentCount);
 }
 
 TEST(SlabComponents, IndependentOfThreads) {
