@@ -10,7 +10,9 @@
 
 #include "atlas/core/error.h"
 #include "atlas/core/hash.h"
+#include "atlas/core/byte_pack.h"
 #include "atlas/core/mask_stats.h"
+#include "atlas/core/ranks.h"
 #include "atlas/core/row_spool.h"
 #include "segment/brush.h"
 #include "segment/fill_holes.h"
@@ -41,7 +43,12 @@ struct RunContext {
     std::filesystem::path scratchDir;
     Progress* progress = nullptr;
     bool prefixed = false;  ///< an error on its way out already names its step
+    /// The processes of the run, each giving the final rows of its part (`core`) of the z range.
+    Ranks* ranks = &Ranks::single();
+    std::vector<SlabPart> parts;
+    SlabPart core;
 
+    bool shared() const { return ranks->size() > 1; }
     Geometry rowsGeometry(int64_t z0) const { return subGridGeometry(geometry, {0, 0, z0}); }
     Mask emptyRows(int64_t z0, int64_t z1) const {
         return Mask({dims[0], dims[1], z1 - z0}, rowsGeometry(z0));
@@ -67,6 +74,18 @@ public:
         : mCtx(ctx), mPrev(prev), mIndex(index), mStep(step), mCache(ctx.emptyRows(0, 0)) {}
     virtual ~Stage() = default;
 
+    /// How far along z this step reads around a row of its output.
+    virtual int64_t halo() const { return 0; }
+    /// The rows this stage will be asked for: those of the run's part and `reach` rows on each
+    /// side, which later steps read around them (rows other processes give, computed here too).
+    void setReach(int64_t reach) {
+        mReach = reach;
+        mBegin = std::max<int64_t>(0, mCtx.core.begin - reach);
+        mEnd = std::min(mCtx.dims[2], mCtx.core.end + reach);
+        mZ0 = mZ1 = mBegin;
+        mCache = mCtx.emptyRows(mBegin, mBegin);
+    }
+
     /// Rows [z0, z1) after this step; valid until the next call.
     const Mask& rows(int64_t z0, int64_t z1) {
         if (z0 < mZ0 || z1 < mZ1 || z0 > z1 || z1 > mCtx.dims[2])
@@ -84,7 +103,7 @@ public:
                 rethrowWithPrefix(stepPrefix(mIndex, *mStep));
             }
             mSeconds += std::chrono::duration<double>(Clock::now() - t0).count();
-            mVoxels += fresh.count();
+            mVoxels += voxelsInCore(fresh, mZ1);
             if (z0 == mZ1) {
                 mCache = std::move(fresh);
             } else {
@@ -111,6 +130,7 @@ public:
         return mCache;
     }
 
+    /// Voxels of the rows of the run's part (the whole volume with one process).
     int64_t voxels() const { return mVoxels; }
     /// Time in compute(), the stages before it included.
     double seconds() const { return mSeconds; }
@@ -121,6 +141,19 @@ protected:
     /// The fresh rows [z0, z1), z0 being where the previous call ended.
     virtual Mask compute(int64_t z0, int64_t z1) = 0;
 
+    /// In a catch block: the error in flight, its message prefixed with this step unless an
+    /// earlier step already named itself (as rows() prefixes what it lets through).
+    std::exception_ptr failureWithStep() {
+        if (!mStep || mCtx.prefixed) return std::current_exception();
+        mCtx.prefixed = true;
+        try {
+            rethrowWithPrefix(stepPrefix(mIndex, *mStep));
+        } catch (...) {
+            return std::current_exception();
+        }
+        return std::current_exception();
+    }
+
     /// Rows [z0, z1) of the stage before, copied (to be changed in place).
     Mask before(int64_t z0, int64_t z1) {
         const Mask& p = mPrev->rows(z0, z1);
@@ -129,8 +162,18 @@ protected:
 
     RunContext& mCtx;
     Stage* mPrev;
+    int64_t mReach = 0;
+    int64_t mBegin = 0, mEnd = 0;  ///< the rows asked of this stage (setReach)
 
 private:
+    int64_t voxelsInCore(const Mask& rows, int64_t z0) const {
+        const int64_t a = std::max(z0, mCtx.core.begin);
+        const int64_t b = std::min(z0 + rows.dim(2), mCtx.core.end);
+        if (a >= b) return 0;
+        if (a == z0 && b == z0 + rows.dim(2)) return rows.count();
+        return maskRows(rows, a - z0, b - z0).count();
+    }
+
     size_t mIndex;
     const RecipeStep* mStep;
     Mask mCache;
@@ -156,12 +199,18 @@ LogicalOp combineOp(CombineMode mode) {
     }
 }
 
-/// The source by fixed blocks of slabDepth slices, each read once, the next one read ahead on
-/// another thread while the current one is classified (a sweep asks for blocks in order), into
-/// two buffers that are reused: fresh pages cost a kernel fill on every allocation.
+/// The source by fixed blocks of slabDepth slices from the first row a stage is asked for (0 with
+/// one process), each read once, the next one read ahead on another thread while the current
+/// one is classified (a sweep asks for blocks in order), into two buffers that are reused: fresh
+/// pages cost a kernel fill on every allocation.
 class SourceBlocks {
 public:
     SourceBlocks(SlabReader& reader, const RunContext& ctx) : mReader(reader), mCtx(ctx) {}
+    /// The rows the blocks cover: block k starts at begin + k * slabDepth; none reaches past end.
+    void setRange(int64_t begin, int64_t end) {
+        mOrigin = begin;
+        mEnd = end;
+    }
     ~SourceBlocks() {
         if (mAhead.valid()) mAhead.wait();
     }
@@ -178,7 +227,7 @@ public:
                 mCurrentHolds = k;
             }
         }
-        if (readNext && (k + 1) * mCtx.slabDepth < mCtx.dims[2] && mNextHolds != k + 1) {
+        if (readNext && mOrigin + (k + 1) * mCtx.slabDepth < mEnd && mNextHolds != k + 1) {
             mNextHolds = k + 1;
             mAhead = std::async(std::launch::async, [this, k] { readInto(mNext, k + 1); });
         }
@@ -187,7 +236,7 @@ public:
 
 private:
     void readInto(std::optional<AnyVolume>& buf, int64_t k) {
-        const int64_t z0 = k * mCtx.slabDepth, n = std::min(mCtx.slabDepth, mCtx.dims[2] - z0);
+        const int64_t z0 = mOrigin + k * mCtx.slabDepth, n = std::min(mCtx.slabDepth, mEnd - z0);
         if (!buf || dimsOf(*buf)[2] != n)
             buf = makeVolume(mReader.type(), {mCtx.dims[0], mCtx.dims[1], n});
         mReader.read(z0, *buf, Progress::none(), mCtx.threaded);
@@ -196,6 +245,7 @@ private:
 
     SlabReader& mReader;
     const RunContext& mCtx;
+    int64_t mOrigin = 0, mEnd = 0;
     std::optional<AnyVolume> mCurrent, mNext;
     int64_t mCurrentHolds = -1, mNextHolds = -1;  ///< the block each buffer holds
     std::future<void> mAhead;
@@ -217,10 +267,12 @@ protected:
         Mask out = before(z0, z1);
         Mask c = Mask::uninitialised({mCtx.dims[0], mCtx.dims[1], z1 - z0}, out.geometry());
         const int64_t words = sliceWords(c), depth = mCtx.slabDepth;
-        for (int64_t k = z0 / depth; k * depth < z1; ++k) {
+        mSource.setRange(mBegin, mEnd);
+        for (int64_t k = (z0 - mBegin) / depth; mBegin + k * depth < z1; ++k) {
             const Mask& b = block(k);
-            const int64_t from = std::max(z0, k * depth), to = std::min(z1, (k + 1) * depth);
-            std::memcpy(c.words() + (from - z0) * words, b.words() + (from - k * depth) * words,
+            const int64_t a = mBegin + k * depth;
+            const int64_t from = std::max(z0, a), to = std::min(z1, a + depth);
+            std::memcpy(c.words() + (from - z0) * words, b.words() + (from - a) * words,
                         size_t((to - from) * words) * sizeof(uint64_t));
         }
         if (mSpec.mode == CombineMode::Replace) return c;
@@ -233,11 +285,12 @@ private:
     /// is not even read (the region clears it).
     const Mask& block(int64_t k) {
         if (k == mBlock) return mBlockMask;
-        const int64_t z0 = k * mCtx.slabDepth, z1 = std::min(mCtx.dims[2], z0 + mCtx.slabDepth);
+        const int64_t z0 = mBegin + k * mCtx.slabDepth, z1 = std::min(mEnd, z0 + mCtx.slabDepth);
         auto withinBlock = [&](int64_t b) {
             std::optional<VoxelBox> w = mWithin;
             if (w) {
-                const int64_t a = b * mCtx.slabDepth, e = std::min(mCtx.dims[2], a + mCtx.slabDepth);
+                const int64_t a = mBegin + b * mCtx.slabDepth;
+                const int64_t e = std::max(a, std::min(mEnd, a + mCtx.slabDepth));
                 w->begin[2] = std::clamp<int64_t>(w->begin[2] - a, 0, e - a);
                 w->end[2] = std::clamp<int64_t>(w->end[2] - a, w->begin[2], e - a);
             }
@@ -299,6 +352,7 @@ public:
     LocalStage(RunContext& ctx, Stage* prev, size_t index, const RecipeStep* step, int64_t halo,
                Function fn)
         : Stage(ctx, prev, index, step), mHalo(halo), mFn(std::move(fn)) {}
+    int64_t halo() const override { return mHalo; }
 
 protected:
     Mask compute(int64_t z0, int64_t z1) override {
@@ -350,7 +404,10 @@ private:
 };
 
 /// A step that needs the whole mask before it: two passes over fixed slabs (see the file
-/// comment), the first spooling its input.
+/// comment), the first spooling its input. With several processes, each scans the slabs of its
+/// own part, the parts' summaries are merged on every process (the one collective of the step,
+/// which also carries any failure), and pass 2 serves the rows this process is asked for, which
+/// reach past its part into slabs that other processes scanned.
 class GlobalStage : public Stage {
 public:
     GlobalStage(RunContext& ctx, Stage* prev, size_t index, const RecipeStep* step)
@@ -359,34 +416,29 @@ public:
 protected:
     virtual void scan(const Mask& slab, int64_t z0) = 0;
     virtual Mask select(const Mask& slab, int64_t z0) = 0;
+    /// Of a part: what merge() needs; merge(): every part's, in z order.
+    virtual std::string summary() const = 0;
+    virtual void merge(const std::vector<std::string>& summaries) = 0;
 
     /// Rows [z0, z1) of the input, from the spool (only once every slab was scanned).
     Mask spooledRows(int64_t z0, int64_t z1) const {
         Mask rows = Mask::uninitialised({mCtx.dims[0], mCtx.dims[1], z1 - z0}, mCtx.rowsGeometry(z0));
         const int64_t words = sliceWords(rows);
-        mSpool.read(uint64_t(z0 * words) * sizeof(uint64_t), rows.words(),
+        mSpool.read(uint64_t((z0 - mBegin) * words) * sizeof(uint64_t), rows.words(),
                     size_t(rows.wordCount()) * sizeof(uint64_t));
         return rows;
     }
 
     Mask compute(int64_t z0, int64_t z1) override {
-        const int64_t depth = mCtx.slabDepth, nz = mCtx.dims[2];
-        if (!mScanned) {
-            for (int64_t a = 0; a < nz; a += depth) {
-                if (mCtx.progress) mCtx.progress->checkCancelled();
-                const Mask& m = mPrev->rows(a, std::min(nz, a + depth));
-                mSpool.append(m.words(), size_t(m.wordCount()) * sizeof(uint64_t));
-                scan(m, a);
-            }
-            mScanned = true;
-        }
+        if (!mScanned) scanAll();
         Mask out = Mask::uninitialised({mCtx.dims[0], mCtx.dims[1], z1 - z0}, mCtx.rowsGeometry(z0));
         const int64_t words = sliceWords(out);
-        for (int64_t k = z0 / depth; k * depth < z1; ++k) {
-            const int64_t a = k * depth, b = std::min(nz, a + depth);
-            if (k != mSelectedSlab) {
+        const auto first = std::upper_bound(mBounds.begin(), mBounds.end(), z0) - 1;
+        for (auto k = first; k + 1 != mBounds.end() && *k < z1; ++k) {
+            const int64_t a = *k, b = *(k + 1);
+            if (a != mSelectedAt) {
                 mSelected = select(spooledRows(a, b), a);
-                mSelectedSlab = k;
+                mSelectedAt = a;
             }
             const int64_t from = std::max(a, z0), to = std::min(b, z1);
             std::memcpy(out.words() + (from - z0) * words, mSelected.words() + (from - a) * words,
@@ -396,22 +448,82 @@ protected:
     }
 
 private:
+    /// The slabs' bounds over the rows this stage is asked for. Every slab of a part is scanned
+    /// by its process, so the bounds are those of one grid that all processes share: slabDepth
+    /// slices from each part's start, cut at every part's ends and at the rows `reach` away from
+    /// them, which is where this process's rows start and end.
+    std::vector<int64_t> slabBounds() const {
+        std::vector<int64_t> cuts;
+        const int64_t reach = mReach;
+        for (const SlabPart& p : mCtx.parts) {
+            for (int64_t z = p.begin; z < p.end; z += mCtx.slabDepth) cuts.push_back(z);
+            for (int64_t z : {p.end, p.begin - reach, p.end + reach})
+                cuts.push_back(std::clamp<int64_t>(z, 0, mCtx.dims[2]));
+        }
+        std::sort(cuts.begin(), cuts.end());
+        cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+        std::vector<int64_t> out;
+        for (int64_t z : cuts)
+            if (z >= mBegin && z <= mEnd) out.push_back(z);
+        return out;
+    }
+
+    bool inCore(int64_t a) const { return a >= mCtx.core.begin && a < mCtx.core.end; }
+
+    void scanAll() {
+        mBounds = slabBounds();
+        std::exception_ptr failure;
+        try {
+            for (size_t k = 0; k + 1 < mBounds.size(); ++k) {
+                if (mCtx.progress) mCtx.progress->checkCancelled();
+                const int64_t a = mBounds[k], b = mBounds[k + 1];
+                const Mask& m = mPrev->rows(a, b);
+                mSpool.append(m.words(), size_t(m.wordCount()) * sizeof(uint64_t));
+                if (inCore(a)) scan(m, a);
+            }
+        } catch (...) {
+            failure = failureWithStep();
+        }
+        if (mCtx.shared()) {
+            std::vector<std::string> all;
+            try {
+                all = agree(*mCtx.ranks, failure ? std::string() : summary(), failure);
+            } catch (...) {
+                mCtx.prefixed = true;  // every process throws the same, prefixed error
+                throw;
+            }
+            merge(all);
+        } else if (failure) {
+            std::rethrow_exception(failure);
+        }
+        mScanned = true;
+    }
+
     RowSpool mSpool;
     bool mScanned = false;
-    int64_t mSelectedSlab = -1;
+    std::vector<int64_t> mBounds;
+    int64_t mSelectedAt = -1;
     Mask mSelected;
 };
+
+/// The part a global step's union-find scans here: none (the whole volume) with one process.
+std::optional<SlabPart> partOf(const RunContext& ctx) {
+    if (!ctx.shared()) return std::nullopt;
+    return ctx.core;
+}
 
 class ComponentsStage final : public GlobalStage {
 public:
     ComponentsStage(RunContext& ctx, Stage* prev, size_t index, const RecipeStep* step,
                     const ComponentChoice& choice)
         : GlobalStage(ctx, prev, index, step),
-          mComponents(ctx.dims, ctx.geometry, choice, ctx.threaded) {}
+          mComponents(ctx.dims, ctx.geometry, choice, ctx.threaded, partOf(ctx)) {}
     int64_t componentCount() const override { return mComponents.componentCount(); }
 
 protected:
     void scan(const Mask& slab, int64_t z0) override { mComponents.scan(slab, z0); }
+    std::string summary() const override { return mComponents.summary(); }
+    void merge(const std::vector<std::string>& all) override { mComponents.merge(all); }
     Mask select(const Mask& slab, int64_t z0) override { return mComponents.select(slab, z0); }
 
 private:
@@ -422,7 +534,8 @@ class FillHolesStage final : public GlobalStage {
 public:
     FillHolesStage(RunContext& ctx, Stage* prev, size_t index, const RecipeStep* step,
                    Connectivity background, RowsFunction region)
-        : GlobalStage(ctx, prev, index, step), mFill(ctx.dims, background, ctx.threaded),
+        : GlobalStage(ctx, prev, index, step),
+          mFill(ctx.dims, background, ctx.threaded, partOf(ctx)),
           mRegion(std::move(region)) {}
 
 protected:
@@ -434,6 +547,8 @@ protected:
         const std::optional<Mask> r = regionOf(slab, z0);
         return mFill.fill(slab, z0, r ? &*r : nullptr);
     }
+    std::string summary() const override { return mFill.summary(); }
+    void merge(const std::vector<std::string>& all) override { mFill.merge(all); }
 
 private:
     std::optional<Mask> regionOf(const Mask& slab, int64_t z0) const {
@@ -492,6 +607,10 @@ protected:
         return out;
     }
 
+    // Refused with several processes (SlabRun), so never called.
+    std::string summary() const override { return {}; }
+    void merge(const std::vector<std::string>&) override {}
+
 private:
     int64_t mFirst = std::numeric_limits<int64_t>::max(), mLast = -1;
     bool mInterpolated = false;
@@ -536,7 +655,34 @@ public:
         mCtx.slabDepth = options.slabDepth;
         mCtx.scratchDir = options.scratchDir;
         mCtx.progress = options.progress;
+        if (options.ranks) mCtx.ranks = options.ranks;
+        const int n = mCtx.ranks->size();
+        const int64_t nz = mCtx.dims[2];
+        if (n > 1 && nz < n)
+            throw UsageError("a run shared by " + std::to_string(n) + " processes needs at least " +
+                             std::to_string(n) + " slices, one per process; source '" +
+                             recipe.source.name + "' has " + std::to_string(nz));
+        for (int r = 0; r < n; ++r)
+            mCtx.parts.push_back({nz * r / n, nz * (r + 1) / n});
+        mCtx.core = mCtx.parts[size_t(mCtx.ranks->rank())];
         mStages.push_back(std::make_unique<EmptyStage>(mCtx));
+    }
+
+    /// After the last add(): how far around its part's rows each stage is asked (the halos of
+    /// the local steps after it, added up).
+    void setReaches() {
+        int64_t reach = 0;
+        for (size_t k = mStages.size(); k-- > 0;) {
+            mStages[k]->setReach(reach);
+            reach += mStages[k]->halo();
+        }
+    }
+
+    /// The voxels each stage gave of this process's part, for steps 0 .. count - 1.
+    std::vector<int64_t> voxels(size_t count) const {
+        std::vector<int64_t> out;
+        for (size_t i = 0; i < count; ++i) out.push_back(mStages[i + 1]->voxels());
+        return out;
     }
 
     void add(size_t i) {
@@ -552,7 +698,9 @@ public:
     Stage& last() { return *mStages.back(); }
     const RunContext& context() const { return mCtx; }
 
-    void report(size_t count) {
+    /// The step reports, with each step's voxels of the whole volume (`voxels`, summed over
+    /// the processes' parts).
+    void report(size_t count, const std::vector<int64_t>& voxels) {
         const double voxelVolume = mCtx.geometry.voxelVolumeMm3();
         for (size_t i = 0; i < count; ++i) {
             const Stage& s = *mStages[i + 1];
@@ -561,7 +709,7 @@ public:
             r.op = stepOp(mRecipe.steps[i]);
             r.step = describeStep(mRecipe.steps[i]);
             r.seconds = std::max(0.0, s.seconds() - mStages[i]->seconds());
-            r.voxels = s.voxels();
+            r.voxels = voxels[i];
             r.volumeMm3 = double(r.voxels) * voxelVolume;
             r.note = s.note();
             if (s.componentCount() >= 0) mOut.componentCount = s.componentCount();
@@ -744,7 +892,13 @@ private:
             throw InputError("fill-between-slices along " + axisName(s.axis) +
                              " is not run by slabs yet (along z it is); run the recipe on the "
                              "whole volume");
-        if (s.outlines.empty()) return std::make_unique<FillBetweenStage>(mCtx, prev(), i, step);
+        if (s.outlines.empty()) {
+            if (mCtx.shared())
+                throw InputError("fill-between-slices of the mask's own slices is not run across "
+                                 "processes yet (between outlines it is); run the recipe in one "
+                                 "process");
+            return std::make_unique<FillBetweenStage>(mCtx, prev(), i, step);
+        }
         // The key outlines, on z slices, rasterised into the rows from the first to the last.
         int64_t first = mCtx.dims[2], last = -1;
         std::vector<Mask> slices;
@@ -806,6 +960,88 @@ private:
     RowsFunction mRegion;  ///< the last region, the border 3-D hole filling does not cross
 };
 
+/// With several processes: each sweeps its part; rank 0 takes its own rows, then every other
+/// part's in rank order as its process sends them once done (they wait in a spool there), so
+/// rank 0 hashes and writes every row in z order. A failure anywhere reaches every process in
+/// the final agree(), which also sums the step voxel counts of the parts.
+std::vector<int64_t> sweepParts(SlabRun& run, const RunContext& ctx, size_t count,
+                                const std::function<void(const Mask&, int64_t)>& take) {
+    Ranks& ranks = *ctx.ranks;
+    const int me = ranks.rank();
+    const int64_t depth = ctx.slabDepth;
+    auto forEachSlab = [&](const SlabPart& p, auto&& fn) {
+        for (int64_t z0 = p.begin; z0 < p.end; z0 += depth) fn(z0, std::min(p.end, z0 + depth));
+    };
+    std::exception_ptr failure;
+    RowSpool spool(me == 0 ? std::filesystem::path() : ctx.scratchDir);
+    try {
+        forEachSlab(ctx.core, [&](int64_t z0, int64_t z1) {
+            const Mask& rows = run.last().rows(z0, z1);
+            if (me == 0)
+                take(rows, z0);
+            else
+                spool.append(rows.words(), size_t(rows.wordCount()) * sizeof(uint64_t));
+        });
+    } catch (...) {
+        failure = std::current_exception();
+    }
+    if (me != 0) {
+        BytePacker header;
+        header.put(failure ? packFailure(failure) : std::string());
+        ranks.send(0, header.take());
+        if (!failure) {
+            uint64_t offset = 0;
+            forEachSlab(ctx.core, [&](int64_t z0, int64_t z1) {
+                std::string bytes(size_t(sliceWords(ctx.emptyRows(z0, z0 + 1)) * (z1 - z0)) *
+                                      sizeof(uint64_t),
+                                  '\0');
+                spool.read(offset, bytes.data(), bytes.size());
+                offset += bytes.size();
+                ranks.send(0, bytes);
+            });
+        }
+    } else {
+        for (int r = 1; r < ranks.size(); ++r) {
+            const std::string header = ranks.receive(r);
+            ByteUnpacker u(header);
+            const std::string remote = u.getString();
+            if (!remote.empty()) {
+                if (!failure) try {
+                        throwPackedFailure(remote);
+                    } catch (...) {
+                        failure = std::current_exception();
+                    }
+                continue;
+            }
+            forEachSlab(ctx.parts[size_t(r)], [&](int64_t z0, int64_t z1) {
+                const std::string bytes = ranks.receive(r);  // received even after a failure
+                if (failure) return;
+                Mask rows = Mask::uninitialised({ctx.dims[0], ctx.dims[1], z1 - z0},
+                                                ctx.rowsGeometry(z0));
+                if (bytes.size() != size_t(rows.wordCount()) * sizeof(uint64_t))
+                    throw UsageError("rank " + std::to_string(r) + " sent " +
+                                     std::to_string(bytes.size()) + " bytes for rows " +
+                                     std::to_string(z0) + " .. " + std::to_string(z1));
+                std::memcpy(rows.words(), bytes.data(), bytes.size());
+                try {
+                    take(rows, z0);
+                } catch (...) {
+                    failure = std::current_exception();
+                }
+            });
+        }
+    }
+    BytePacker voxels;
+    voxels.put(run.voxels(count));
+    std::vector<int64_t> total(count, 0);
+    for (const std::string& part : agree(ranks, voxels.take(), failure)) {
+        ByteUnpacker u(part);
+        const std::vector<int64_t> v = u.getVector<int64_t>();
+        for (size_t i = 0; i < count; ++i) total[i] += v[i];
+    }
+    return total;
+}
+
 }  // namespace
 
 RecipeResult runRecipeBySlabs(const Recipe& recipe, RecipeResolver& resolver,
@@ -818,6 +1054,7 @@ RecipeResult runRecipeBySlabs(const Recipe& recipe, RecipeResolver& resolver,
     SlabRun run(recipe, resolver, options, out);
     const size_t count = options.until ? *options.until + 1 : recipe.steps.size();
     for (size_t i = 0; i < count; ++i) run.add(i);
+    run.setReaches();
 
     const RunContext& ctx = run.context();
     const Dims& dims = ctx.dims;
@@ -826,20 +1063,29 @@ RecipeResult runRecipeBySlabs(const Recipe& recipe, RecipeResolver& resolver,
     Sha256 hash;
     hash.update(maskHashHeader(dims));
     MaskStatsBuilder stats;
-    for (int64_t z0 = 0; z0 < dims[2]; z0 += options.slabDepth) {
-        progress.checkCancelled();
-        const int64_t z1 = std::min(dims[2], z0 + options.slabDepth);
-        const Mask& rows = run.last().rows(z0, z1);
+    auto take = [&](const Mask& rows, int64_t z0) {
         hash.update(rows.words(), size_t(rows.wordCount()) * sizeof(uint64_t));
         stats.add(rows, z0, options.threaded);
         if (sink) sink(rows, z0);
-        progress.advance(z1 - z0);
+        progress.advance(rows.dim(2));
+    };
+    std::vector<int64_t> voxels;
+    if (ctx.shared()) {
+        voxels = sweepParts(run, ctx, count, take);
+    } else {
+        for (int64_t z0 = 0; z0 < dims[2]; z0 += options.slabDepth) {
+            progress.checkCancelled();
+            take(run.last().rows(z0, std::min(dims[2], z0 + options.slabDepth)), z0);
+        }
+        voxels = run.voxels(count);
     }
     progress.end();
     out.mask = Mask({0, 0, 0}, ctx.geometry);
-    out.hash = hash.hex();
-    out.stats = stats.finish(ctx.geometry);
-    run.report(count);
+    if (ctx.ranks->rank() == 0) {
+        out.hash = hash.hex();
+        out.stats = stats.finish(ctx.geometry);
+    }
+    run.report(count, voxels);
     return out;
 }
 

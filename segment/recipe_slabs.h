@@ -36,6 +36,7 @@
 
 #include "atlas/core/mask.h"
 #include "atlas/core/progress.h"
+#include "atlas/core/ranks.h"
 #include "segment/recipe.h"
 #include "segment/recipe_runner.h"
 
@@ -52,12 +53,26 @@ struct SlabRunOptions {
     /// Told of the slices as the last stage gives them ("slices"), and asked before each slab
     /// whether the run was cancelled (CancelledError).
     Progress* progress = nullptr;
+    /// The processes that share the run (null: this one alone). Every process calls
+    /// runRecipeBySlabs with the same recipe and options; see below.
+    Ranks* ranks = nullptr;
 };
 
 /// Runs the recipe by slabs. The result is runRecipe's except that `mask` stays empty (its rows
-/// went to `sink`, which may be null, with the rows' sub-grid geometry); hash, stats, component count, fits and step reports are
-/// the same (a step's seconds are the time spent in its own stage). Throws as runRecipe, and
-/// InputError for the steps listed above and a slab depth < 1.
+/// went to `sink`, which may be null, with the rows' sub-grid geometry); hash, stats, component
+/// count, fits and step reports are the same (a step's seconds are the time spent in its own
+/// stage). Throws as runRecipe, and InputError for the steps listed above and a slab depth < 1.
+///
+/// Shared by processes (options.ranks): the z range is cut into one part per process
+/// (planes nz * r / n .. nz * (r + 1) / n). Each process runs the pipeline for the rows of its
+/// part, computing the halo rows that its local steps read from neighbouring parts itself
+/// (ghost rows: the halos are a few slices against parts of hundreds), and global steps merge
+/// their parts' union-finds (slab_components.h) in one collective each. Rank 0 alone receives
+/// every row, in z order: it alone calls `sink`, and its result has the hash and stats of the
+/// whole mask (other processes' have an empty hash). Step voxel counts are summed over the
+/// parts on every process. A failure on any process is thrown on all of them, with the same
+/// message. Refused with several processes: fill-between-slices of the mask's own slices, and
+/// fewer slices than processes (UsageError).
 RecipeResult runRecipeBySlabs(const Recipe& recipe, RecipeResolver& resolver,
                               const MaskRowsSink& sink, const SlabRunOptions& options = {});
 

@@ -18,6 +18,7 @@
 #include "segment/recipe_runner.h"
 #include "segment/recipe_slabs.h"
 #include "support/phantom_sources.h"
+#include "support/thread_ranks.h"
 
 using namespace cryoatlas;
 using namespace cryoatlas::segment;
@@ -43,10 +44,50 @@ const ingest::Phantom& smallPhantom() {
     return p;
 }
 
-/// Runs `r` whole and by slabs of `depth`, and expects the same results; the slabs, put
-/// together, and the grid built from them, must be the whole mask's.
+/// Runs `r` by slabs of `depth` shared by 2, 3 and 4 processes (threads), and expects rank 0 to
+/// receive `expected`'s rows in order and give its hash, stats and reports; every process gives
+/// the same step voxel counts and component count.
+void expectSameAcrossProcesses(const Recipe& r, RecipeResolver& res, const SlabRunOptions& o,
+                               const RecipeResult& expected) {
+    const Dims d = expected.mask.dims();
+    for (int n : {2, 3, 4}) {
+        if (d[2] < n) continue;
+        SCOPED_TRACE(std::to_string(n) + " processes");
+        Mask joined(d, expected.mask.geometry());
+        int64_t next = 0;
+        std::vector<RecipeResult> results(static_cast<size_t>(n));
+        test::runOnThreadRanks(n, [&](Ranks& ranks) {
+            SlabRunOptions shared = o;
+            shared.ranks = &ranks;
+            MaskRowsSink sink;
+            if (ranks.rank() == 0)
+                sink = [&](const Mask& rows, int64_t z0) {
+                    ASSERT_EQ(z0, next);
+                    next = z0 + rows.dim(2);
+                    std::copy(rows.words(), rows.words() + rows.wordCount(), joined.row(0, z0));
+                };
+            results[size_t(ranks.rank())] = runRecipeBySlabs(r, res, sink, shared);
+        });
+        EXPECT_EQ(next, d[2]);
+        EXPECT_TRUE(joined.sameBits(expected.mask))
+            << joined.count() << " voxels across processes, " << expected.mask.count() << " whole";
+        EXPECT_EQ(results[0].hash, expected.hash);
+        EXPECT_EQ(toJson(results[0].stats), toJson(expected.stats));
+        for (const RecipeResult& got : results) {
+            EXPECT_EQ(got.componentCount, expected.componentCount);
+            EXPECT_EQ(toJson(got.ellipsoids), toJson(expected.ellipsoids));
+            ASSERT_EQ(got.steps.size(), expected.steps.size());
+            for (size_t i = 0; i < got.steps.size(); ++i)
+                EXPECT_EQ(got.steps[i].voxels, expected.steps[i].voxels) << "after steps[" << i << "]";
+        }
+    }
+}
+
+/// Runs `r` whole and by slabs of `depth` (in one process, and shared by processes unless
+/// `acrossProcesses` is false), and expects the same results; the slabs, put together, and the
+/// grid built from them, must be the whole mask's.
 void expectSameAsWholeRun(const Recipe& r, RecipeResolver& res, int64_t depth,
-                          std::optional<size_t> until = {}) {
+                          std::optional<size_t> until = {}, bool acrossProcesses = true) {
     SCOPED_TRACE("slabs of " + std::to_string(depth));
     RunOptions whole;
     whole.until = until;
@@ -94,6 +135,7 @@ void expectSameAsWholeRun(const Recipe& r, RecipeResolver& res, int64_t depth,
     EXPECT_EQ(built->tree().leafCount(), canonical->tree().leafCount());
     EXPECT_EQ(built->tree().activeTileCount(), canonical->tree().activeTileCount());
     EXPECT_TRUE(maskFromGrid(*built, d, expected.mask.geometry()).sameBits(expected.mask));
+    if (acrossProcesses) expectSameAcrossProcesses(r, res, o, expected);
 }
 
 SlabRunOptions slabsOf(int64_t depth) {
@@ -234,8 +276,25 @@ TEST(RecipeSlabs, FillBetweenSlicesAlongZFromOutlinesAndFromTheMask) {
          {{"op", "close"}, {"radius", 1}}});
     for (int64_t depth : {1, 2, 7, 64}) {
         expectSameAsWholeRun(outlines, res, depth);
-        expectSameAsWholeRun(fromMask, res, depth);
+        expectSameAsWholeRun(fromMask, res, depth, std::nullopt, false);
     }
+    // The mask's own key slices span every process's part: refused there, before any work.
+    std::vector<std::string> errors(2);
+    test::runOnThreadRanks(2, [&](Ranks& ranks) {
+        SlabRunOptions o;
+        o.ranks = &ranks;
+        try {
+            runRecipeBySlabs(fromMask, res, nullptr, o);
+        } catch (const InputError& e) {
+            errors[size_t(ranks.rank())] = e.what();
+        }
+    });
+    EXPECT_EQ(errors[0].rfind("steps[4] (fill-between-slices): fill-between-slices of the mask's "
+                              "own slices is not run across processes yet",
+                              0),
+              0u)
+        << errors[0];
+    EXPECT_EQ(errors[1], errors[0]);
 }
 
 TEST(RecipeSlabs, ComponentsAndHolesOnTheCt) {
@@ -319,6 +378,21 @@ TEST(RecipeSlabs, SeedsAndTheirErrorsAreTheWholeRuns) {
     }
     EXPECT_FALSE(wholeError.empty());
     EXPECT_EQ(slabError, wholeError);
+    // Shared by processes, only the one whose part holds the seed finds it on background; every
+    // process throws its error, and none waits for ever.
+    for (int n : {2, 3, 4}) {
+        std::vector<std::string> errors(static_cast<size_t>(n));
+        test::runOnThreadRanks(n, [&](Ranks& ranks) {
+            SlabRunOptions o = slabsOf(3);
+            o.ranks = &ranks;
+            try {
+                runRecipeBySlabs(onBackground, res, nullptr, o);
+            } catch (const InputError& e) {
+                errors[size_t(ranks.rank())] = e.what();
+            }
+        });
+        for (const std::string& e : errors) EXPECT_EQ(e, wholeError) << n << " processes";
+    }
 }
 
 TEST(RecipeSlabs, StepsNotRunBySlabsAreRefusedBeforeAnyWork) {
