@@ -40,6 +40,7 @@ struct RunContext {
     Geometry geometry;
     bool threaded = true;
     int64_t slabDepth = 64;
+    int64_t readBytes = int64_t(16) << 20;
     std::filesystem::path scratchDir;
     Progress* progress = nullptr;
     bool prefixed = false;  ///< an error on its way out already names its step
@@ -199,23 +200,32 @@ LogicalOp combineOp(CombineMode mode) {
     }
 }
 
-/// The source by fixed blocks of slabDepth slices from the first row a stage is asked for (0 with
+/// The source by fixed blocks of a few slices from the first row a stage is asked for (0 with
 /// one process), each read once, the next one read ahead on another thread while the current
-/// one is classified (a sweep asks for blocks in order), into two buffers that are reused: fresh
-/// pages cost a kernel fill on every allocation.
+/// one is classified (a sweep asks for blocks in order), into two buffers that are reused.
+/// Blocks are small (SlabRunOptions::readBytes, 16 MB): this VM fills every fresh page on its first touch, at about
+/// 0.6 GB/s, so two buffers of 64 slices of 1024 x 1024 colour voxels cost 0.7 s of kernel time
+/// in each process, and small buffers stay in the caches too.
 class SourceBlocks {
 public:
-    SourceBlocks(SlabReader& reader, const RunContext& ctx) : mReader(reader), mCtx(ctx) {}
-    /// The rows the blocks cover: block k starts at begin + k * slabDepth; none reaches past end.
-    void setRange(int64_t begin, int64_t end) {
-        mOrigin = begin;
-        mEnd = end;
+    SourceBlocks(SlabReader& reader, const RunContext& ctx) : mReader(reader), mCtx(ctx) {
+        // The largest divisor of slabDepth within the size, so no block spans two slabs.
+        const int64_t sliceBytes =
+            std::max<int64_t>(1, ctx.dims[0] * ctx.dims[1] * int64_t(voxelBytes(reader.type())));
+        const int64_t fit = std::max<int64_t>(1, ctx.readBytes / sliceBytes);
+        for (mDepth = std::min(fit, ctx.slabDepth); ctx.slabDepth % mDepth != 0;) --mDepth;
     }
     ~SourceBlocks() {
         if (mAhead.valid()) mAhead.wait();
     }
+    /// The rows the blocks cover: block k starts at begin + k * depth(); none reaches past end.
+    void setRange(int64_t begin, int64_t end) {
+        mOrigin = begin;
+        mEnd = end;
+    }
+    int64_t depth() const { return mDepth; }
 
-    /// Block k (rows k * slabDepth ..), reading block k + 1 ahead when `readNext`.
+    /// Block k, reading block k + 1 ahead when `readNext`.
     const AnyVolume& block(int64_t k, bool readNext) {
         if (mAhead.valid()) mAhead.get();  // the read ahead is done (rethrows its error)
         if (mCurrentHolds != k) {
@@ -227,7 +237,7 @@ public:
                 mCurrentHolds = k;
             }
         }
-        if (readNext && mOrigin + (k + 1) * mCtx.slabDepth < mEnd && mNextHolds != k + 1) {
+        if (readNext && mOrigin + (k + 1) * mDepth < mEnd && mNextHolds != k + 1) {
             mNextHolds = k + 1;
             mAhead = std::async(std::launch::async, [this, k] { readInto(mNext, k + 1); });
         }
@@ -236,7 +246,7 @@ public:
 
 private:
     void readInto(std::optional<AnyVolume>& buf, int64_t k) {
-        const int64_t z0 = mOrigin + k * mCtx.slabDepth, n = std::min(mCtx.slabDepth, mEnd - z0);
+        const int64_t z0 = mOrigin + k * mDepth, n = std::min(mDepth, mEnd - z0);
         if (!buf || dimsOf(*buf)[2] != n)
             buf = makeVolume(mReader.type(), {mCtx.dims[0], mCtx.dims[1], n});
         mReader.read(z0, *buf, Progress::none(), mCtx.threaded);
@@ -245,6 +255,7 @@ private:
 
     SlabReader& mReader;
     const RunContext& mCtx;
+    int64_t mDepth = 1;
     int64_t mOrigin = 0, mEnd = 0;
     std::optional<AnyVolume> mCurrent, mNext;
     int64_t mCurrentHolds = -1, mNextHolds = -1;  ///< the block each buffer holds
@@ -252,8 +263,8 @@ private:
 };
 
 /// Classification of the source's rows, combined with the mask before. The source is
-/// classified by its fixed blocks (SourceBlocks), each once; the last one is kept for the next
-/// rows asked for.
+/// classified by slabs of slabDepth rows, each once, block by block of the source
+/// (SourceBlocks); the last slab is kept for the next rows asked for.
 class ClassifyStage final : public Stage {
 public:
     ClassifyStage(RunContext& ctx, Stage* prev, size_t index, const RecipeStep* step,
@@ -269,7 +280,7 @@ protected:
         const int64_t words = sliceWords(c), depth = mCtx.slabDepth;
         mSource.setRange(mBegin, mEnd);
         for (int64_t k = (z0 - mBegin) / depth; mBegin + k * depth < z1; ++k) {
-            const Mask& b = block(k);
+            const Mask& b = slab(k);
             const int64_t a = mBegin + k * depth;
             const int64_t from = std::max(z0, a), to = std::min(z1, a + depth);
             std::memcpy(c.words() + (from - z0) * words, b.words() + (from - a) * words,
@@ -281,43 +292,47 @@ protected:
     }
 
 private:
-    /// The classification of block k; a block outside the box of the region after this step
-    /// is not even read (the region clears it).
-    const Mask& block(int64_t k) {
-        if (k == mBlock) return mBlockMask;
-        const int64_t z0 = mBegin + k * mCtx.slabDepth, z1 = std::min(mEnd, z0 + mCtx.slabDepth);
-        auto withinBlock = [&](int64_t b) {
-            std::optional<VoxelBox> w = mWithin;
-            if (w) {
-                const int64_t a = mBegin + b * mCtx.slabDepth;
-                const int64_t e = std::max(a, std::min(mEnd, a + mCtx.slabDepth));
-                w->begin[2] = std::clamp<int64_t>(w->begin[2] - a, 0, e - a);
-                w->end[2] = std::clamp<int64_t>(w->end[2] - a, w->begin[2], e - a);
-            }
-            return w;
-        };
-        const std::optional<VoxelBox> within = withinBlock(k);
-        mBlock = k;
-        if (within && within->empty()) {
-            mBlockMask = mCtx.emptyRows(z0, z1);
-            return mBlockMask;
+    /// The region box after this step, in the coordinates of rows [a, b); none: no region.
+    std::optional<VoxelBox> withinRows(int64_t a, int64_t b) const {
+        std::optional<VoxelBox> w = mWithin;
+        if (w) {
+            w->begin[2] = std::clamp<int64_t>(w->begin[2] - a, 0, b - a);
+            w->end[2] = std::clamp<int64_t>(w->end[2] - a, w->begin[2], b - a);
         }
-        const std::optional<VoxelBox> next = withinBlock(k + 1);
-        const AnyVolume& slab = mSource.block(k, !next || !next->empty());
-        mBlockMask = mSpec.kind == ClassifyStep::Kind::Ellipsoids
-                         ? classify(std::get<Volume<Rgb8>>(slab), mSet, mSpec.method, within,
-                                    mCtx.threaded)
-                         : classifyThreshold(slab, mSpec.threshold, within, mCtx.threaded);
-        mBlockMask.geometry() = mCtx.rowsGeometry(z0);
-        return mBlockMask;
+        return w;
+    }
+
+    /// The classification of slab k; a block outside the box of the region after this step is
+    /// not even read (the region clears it).
+    const Mask& slab(int64_t k) {
+        if (k == mSlab) return mSlabMask;
+        const int64_t z0 = mBegin + k * mCtx.slabDepth, z1 = std::min(mEnd, z0 + mCtx.slabDepth);
+        mSlab = k;
+        mSlabMask = mCtx.emptyRows(z0, z1);
+        const int64_t words = sliceWords(mSlabMask), depth = mSource.depth();
+        for (int64_t a = z0; a < z1; a += depth) {
+            const int64_t b = std::min(z1, a + depth);
+            const std::optional<VoxelBox> within = withinRows(a, b);
+            if (within && within->empty()) continue;
+            const int64_t c = std::min(mEnd, b + depth);
+            const std::optional<VoxelBox> next = withinRows(b, std::max(b, c));
+            const AnyVolume& source = mSource.block((a - mBegin) / depth, !next || !next->empty());
+            const Mask m = mSpec.kind == ClassifyStep::Kind::Ellipsoids
+                               ? classify(std::get<Volume<Rgb8>>(source), mSet, mSpec.method,
+                                          within, mCtx.threaded)
+                               : classifyThreshold(source, mSpec.threshold, within, mCtx.threaded);
+            std::memcpy(mSlabMask.words() + (a - z0) * words, m.words(),
+                        size_t(m.wordCount()) * sizeof(uint64_t));
+        }
+        return mSlabMask;
     }
 
     const ClassifyStep& mSpec;
     SourceBlocks mSource;
     EllipsoidSet mSet;
     std::optional<VoxelBox> mWithin;
-    int64_t mBlock = -1;  ///< the block mBlockMask classifies
-    Mask mBlockMask;
+    int64_t mSlab = -1;  ///< the slab mSlabMask classifies
+    Mask mSlabMask;
 };
 
 /// The mask before, combined row by row with rows of another mask of the volume (a region, an
@@ -653,6 +668,7 @@ public:
         mCtx.geometry = mSource->geometry();
         mCtx.threaded = options.threaded;
         mCtx.slabDepth = options.slabDepth;
+        mCtx.readBytes = options.readBytes;
         mCtx.scratchDir = options.scratchDir;
         mCtx.progress = options.progress;
         if (options.ranks) mCtx.ranks = options.ranks;

@@ -104,6 +104,10 @@ void expectSameAsWholeRun(const Recipe& r, RecipeResolver& res, int64_t depth,
     SlabRunOptions o;
     o.slabDepth = depth;
     o.until = until;
+    // Reads of 1 to 3 slices: blocks of the source smaller than the slabs (the largest divisor
+    // of the depth that fits).
+    const int64_t sliceBytes = d[0] * d[1] * int64_t(voxelBytes(res.sourceSlabs(r.source)->type()));
+    o.readBytes = 3 * sliceBytes;
     const RecipeResult got = runRecipeBySlabs(
         r, res,
         [&](const Mask& rows, int64_t z0) {
@@ -135,6 +139,7 @@ void expectSameAsWholeRun(const Recipe& r, RecipeResolver& res, int64_t depth,
     EXPECT_EQ(built->tree().leafCount(), canonical->tree().leafCount());
     EXPECT_EQ(built->tree().activeTileCount(), canonical->tree().activeTileCount());
     EXPECT_TRUE(maskFromGrid(*built, d, expected.mask.geometry()).sameBits(expected.mask));
+    o.readBytes = SlabRunOptions{}.readBytes;
     if (acrossProcesses) expectSameAcrossProcesses(r, res, o, expected);
 }
 
