@@ -62,3 +62,17 @@ if(CRYOATLAS_BUILD_BENCH)
         message(WARNING "Embree 3 not found (libembree-dev): bench_render_mesh_peer is not built")
     endif()
 endif()
+
+# MPI (Debian's libopenmpi-dev and openmpi-bin) runs recipes across processes: atlas/mpi and the
+# cryoatlas-mpi executable. CRYOATLAS_WITH_MPI is on by default where MPI is found; without it
+# nothing else changes (one process runs everything, and the MPI tests are not built).
+find_package(MPI QUIET COMPONENTS C)
+option(CRYOATLAS_WITH_MPI "Build atlas/mpi and cryoatlas-mpi (needs MPI: libopenmpi-dev)" ${MPI_C_FOUND})
+if(CRYOATLAS_WITH_MPI AND NOT MPI_C_FOUND)
+    message(FATAL_ERROR "CRYOATLAS_WITH_MPI is on but MPI was not found; install libopenmpi-dev "
+                        "and openmpi-bin (scripts/install-deps.sh does) or configure with "
+                        "-DCRYOATLAS_WITH_MPI=OFF")
+elseif(NOT CRYOATLAS_WITH_MPI)
+    message(WARNING "MPI not used (libopenmpi-dev not found or CRYOATLAS_WITH_MPI=OFF): "
+                    "cryoatlas-mpi and its tests are not built")
+endif()

@@ -15,6 +15,7 @@ packages=(
     libinsighttoolkit5-dev
     libcpp-httplib-dev
     libembree-dev
+    libopenmpi-dev openmpi-bin
     jq
     chromium
 )

@@ -31,25 +31,44 @@ segment::SlabRunOptions slabRunOptions(const store::Atlas& atlas, int64_t depth,
 }
 
 CommitOutcome commitRecipe(store::Atlas& atlas, segment::Recipe recipe, store::CommitRequest rq,
-                           const Execution& exec, AtlasResolver* shared, int64_t slabDepth) {
+                           const Execution& exec, AtlasResolver* shared, int64_t slabDepth,
+                           Ranks* ranks) {
     const Stopwatch t0;
     store::validateRequest(rq, store::VersionKind::Mask);
     std::optional<AtlasResolver> own;
     AtlasResolver& resolver = shared ? *shared : own.emplace(atlas);
+    const bool byProcesses = ranks && ranks->size() > 1;
+    if (byProcesses && slabDepth == 0) slabDepth = 64;
     if (slabDepth > 0) {
         rq.source = recipe.source.name;
-        const segment::SlabRunOptions options = slabRunOptions(atlas, slabDepth, exec);
+        segment::SlabRunOptions options = slabRunOptions(atlas, slabDepth, exec);
+        options.ranks = ranks;
         CommitOutcome out;
-        out.version = exec.run([&] {
-            return atlas.commitMaskRows(rq, [&](const MaskRowsSink& sink, store::CommitRequest& req) {
-                const segment::RecipeResult r =
-                    segment::runRecipeBySlabs(recipe, resolver, sink, options);
-                exec.checkCancelled();
-                segment::recordFits(recipe, r);
-                req.recipe = segment::toJson(recipe);
-                req.dependencies = dependencyVersions(recipe);
+        if (byProcesses && ranks->rank() != 0) {
+            // This process's part goes to rank 0, which writes the blob and the catalog.
+            exec.run([&] { segment::runRecipeBySlabs(recipe, resolver, nullptr, options); });
+            agree(*ranks, {});  // rank 0's commit, or its failure
+            out.seconds = t0.seconds();
+            return out;
+        }
+        bool ran = false;  // the run's own collectives are behind: a failure now is rank 0's alone
+        try {
+            out.version = exec.run([&] {
+                return atlas.commitMaskRows(rq, [&](const MaskRowsSink& sink, store::CommitRequest& req) {
+                    const segment::RecipeResult r =
+                        segment::runRecipeBySlabs(recipe, resolver, sink, options);
+                    ran = true;
+                    exec.checkCancelled();
+                    segment::recordFits(recipe, r);
+                    req.recipe = segment::toJson(recipe);
+                    req.dependencies = dependencyVersions(recipe);
+                });
             });
-        });
+        } catch (...) {
+            if (!byProcesses || !ran) throw;
+            agree(*ranks, {}, std::current_exception());
+        }
+        if (byProcesses) agree(*ranks, {});
         out.seconds = t0.seconds();
         return out;
     }

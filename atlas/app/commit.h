@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "atlas/app/execution.h"
+#include "atlas/core/ranks.h"
 #include "segment/recipe.h"
 #include "segment/recipe_slabs.h"
 #include "store/atlas.h"
@@ -29,9 +30,15 @@ nlohmann::json toJson(const CommitOutcome& c);
 /// `slabDepth` > 0 the recipe runs by z-slabs of that many slices (segment/recipe_slabs.h), its
 /// source read from the blob in place and its mask written to the blob leaf by leaf, never held
 /// whole (progress then counts slices); the version is the same.
+///
+/// Shared by processes (`ranks` of more than one, every process calling this with the same
+/// arguments on an atlas they all see): the run by slabs (of 64 slices when slabDepth is 0) is
+/// cut into one part of z per process; rank 0 receives every row, writes the blob and alone
+/// appends the version. A failure on any process, the commit's included, is thrown on all of
+/// them. Only rank 0's outcome has the version.
 CommitOutcome commitRecipe(store::Atlas& atlas, segment::Recipe recipe, store::CommitRequest request,
                            const Execution& exec, AtlasResolver* resolver = nullptr,
-                           int64_t slabDepth = 0);
+                           int64_t slabDepth = 0, Ranks* ranks = nullptr);
 
 /// A run by slabs of `depth` slices with the atlas's scratch directory and exec's progress.
 segment::SlabRunOptions slabRunOptions(const store::Atlas& atlas, int64_t depth,

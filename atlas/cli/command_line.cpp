@@ -38,14 +38,15 @@ void addCatalogCommands(CLI::App& app, Context& ctx) {
 
 int runCommandLine(CLI::App& app, Context& ctx, int argc, char** argv) {
     log::setSink([&ctx](log::Level level, const std::string& m) {
+        if (!ctx.speaks()) return;
         if (level == log::Level::Warning)
             std::cerr << "cryoatlas: warning: " << m << '\n';
         else if (level == log::Level::Info && !ctx.quiet)
             std::cerr << m << '\n';
     });
 
-    auto fail = [](int status, const std::string& message) {
-        std::cerr << "cryoatlas: error: " << message << '\n';
+    auto fail = [&ctx](int status, const std::string& message) {
+        if (ctx.speaks()) std::cerr << "cryoatlas: error: " << message << '\n';
         return status;
     };
     // Library errors name the request field they are about; the CLI names its flag.

@@ -2,6 +2,8 @@
 // tombstone).
 // cryoatlas commit ATLAS --recipe R.json --name NAME [--ontology ID] [--parent NAME] [--tag T...]
 //                  [-m MSG] [--expect-version V] [--slabs N]
+// (and under mpirun, `cryoatlas-mpi commit` with the same options: the run by slabs shared by
+// the job's processes, rank 0 writing the blob and the catalog)
 // Runs the recipe against the atlas's sources (and the entries it uses, at their pinned
 // versions), then records the mask as a new immutable version of NAME. The recipe is stored with
 // the ellipsoids its outlines gave, so a replay checks the fit as well as the mask.
@@ -24,7 +26,7 @@ void run(const CommitOptions& o, Context& ctx) {
     const segment::Recipe recipe = segment::readRecipe(o.recipe);
     store::Atlas atlas = store::Atlas::open(o.atlas);
     const app::CommitOutcome c =
-        app::commitRecipe(atlas, recipe, o.request(), ctx.execution(), nullptr, o.slabs);
+        app::commitRecipe(atlas, recipe, o.request(), ctx.execution(), nullptr, o.slabs, ctx.ranks);
     char tail[96];
     std::snprintf(tail, sizeof tail, "\n  hash %s, %.0f ms", c.version.maskHash.substr(0, 16).c_str(),
                   c.seconds * 1e3);

@@ -67,7 +67,7 @@ private:
 
 Progress& Context::progress() {
     if (!mProgress)
-        mProgress = (!quiet && ::isatty(STDERR_FILENO)) ? std::unique_ptr<Progress>(new TerminalProgress)
+        mProgress = (!quiet && speaks() && ::isatty(STDERR_FILENO)) ? std::unique_ptr<Progress>(new TerminalProgress)
                                                         : std::make_unique<Progress>();
     return *mProgress;
 }
@@ -80,10 +80,11 @@ app::Execution& Context::execution() {
 }
 
 void Context::info(const std::string& message) const {
-    if (!quiet) std::cerr << message << '\n';
+    if (!quiet && speaks()) std::cerr << message << '\n';
 }
 
 void Context::result(const nlohmann::json& doc, const std::string& text) const {
+    if (!speaks()) return;
     if (json)
         std::cout << doc.dump(2) << '\n';
     else if (!text.empty())

@@ -10,6 +10,7 @@
 
 #include "atlas/app/execution.h"
 #include "atlas/core/progress.h"
+#include "atlas/core/ranks.h"
 
 namespace cryoatlas::cli {
 
@@ -17,6 +18,11 @@ struct Context {
     int threads = 0;     ///< 0 = all cores
     bool quiet = false;  ///< no progress bar, no info messages
     bool json = false;   ///< one JSON document on stdout and nothing else there
+    /// The processes that share the command (cryoatlas-mpi), or null. Only rank 0 prints.
+    Ranks* ranks = nullptr;
+
+    /// Whether this process prints (results, messages, errors): rank 0 only.
+    bool speaks() const { return !ranks || ranks->rank() == 0; }
 
     /// The progress reporter for this run: a terminal bar when stderr is a terminal and not
     /// --quiet, else silent.

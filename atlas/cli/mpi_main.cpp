@@ -1,0 +1,30 @@
+// cryoatlas-mpi: the commands that the processes of an MPI job share, for sources larger than
+// one machine (docs/scale.md). `mpirun -np N cryoatlas-mpi commit ATLAS --recipe R --name NAME
+// [--slabs S]` runs the recipe by slabs of S slices (64 by default), z cut into one part per
+// process; rank 0 writes the blob and alone appends the version, the same version that
+// `cryoatlas commit` records. Every process must see the atlas's directory. Only rank 0 prints.
+// Built with CRYOATLAS_WITH_MPI.
+#include <iostream>
+#include <optional>
+
+#include "atlas/cli/command_line.h"
+#include "atlas/core/error.h"
+#include "atlas/mpi/mpi_ranks.h"
+
+int main(int argc, char** argv) {
+    using namespace cryoatlas;
+    std::optional<mpi::MpiSession> session;
+    try {
+        session.emplace(&argc, &argv);
+    } catch (const Error& e) {
+        std::cerr << "cryoatlas: error: " << e.what() << '\n';
+        return 1;
+    }
+    cli::Context ctx;
+    ctx.ranks = &session->ranks();
+    CLI::App app;
+    cli::configureApp(app);
+    app.name("cryoatlas-mpi");
+    cli::addCommitCommand(app, ctx);
+    return cli::runCommandLine(app, ctx, argc, argv);
+}
