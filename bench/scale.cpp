@@ -50,68 +50,16 @@
 #include "atlas/core/mask_grid.h"
 #include "bench_support.h"
 #include "brick_layout.h"
+#include "child_process.h"
+#include "six_step_recipe.h"
 #include "render/image_output.h"
 #include "render/ray_caster.h"
 #include "store/atlas.h"
 
 namespace fs = std::filesystem;
+using namespace cryoatlas::bench;
 
 namespace {
-
-struct Run {
-    int status = -1;
-    double seconds = 0;
-    int64_t peakAnonKiB = 0;  // the largest RssAnon sampled (every 20 ms)
-    int64_t peakRssKiB = 0;   // VmHWM at the last sample
-};
-
-int64_t statusField(pid_t pid, const char* field) {
-    std::ifstream f("/proc/" + std::to_string(pid) + "/status");
-    std::string line;
-    const size_t n = std::strlen(field);
-    while (std::getline(f, line))
-        if (line.compare(0, n, field) == 0) return std::atoll(line.c_str() + n + 1);
-    return -1;
-}
-
-// Runs argv as a child process, sampling its memory until it exits.
-Run runChild(const std::vector<std::string>& args) {
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    std::fflush(stdout);
-    const auto t0 = std::chrono::steady_clock::now();
-    const pid_t pid = fork();
-    if (pid == 0) {
-        const int null = ::open("/dev/null", O_WRONLY);  // results; errors still reach stderr
-        ::dup2(null, STDOUT_FILENO);
-        execv(argv[0], argv.data());
-        std::perror("execv");
-        _exit(127);
-    }
-    Run r;
-    for (;;) {
-        int status = 0;
-        const pid_t done = waitpid(pid, &status, WNOHANG);
-        if (done == pid) {
-            r.status = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-            break;
-        }
-        r.peakAnonKiB = std::max(r.peakAnonKiB, statusField(pid, "RssAnon:"));
-        r.peakRssKiB = std::max(r.peakRssKiB, statusField(pid, "VmHWM:"));
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return r;
-}
-
-std::string cpuModel() {
-    std::ifstream f("/proc/cpuinfo");
-    std::string line;
-    while (std::getline(f, line))
-        if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-    return "unknown CPU";
-}
 
 // Writes, syncs and evicts from the page cache.
 void writeEvicted(const fs::path& path, const uint8_t* data, size_t bytes) {
@@ -217,22 +165,6 @@ struct MemoryCgroup {
         return v;
     }
 };
-
-// examples/phantom/liver.recipe.json's colour class with its outlines scaled from the default
-// 192 x 192 x 128 phantom to `size` (the field of view is the same).
-nlohmann::json scaledLiverClass(const int64_t size[3]) {
-    std::ifstream f(std::string(CRYOATLAS_SOURCE_DIR) + "/examples/phantom/liver.recipe.json");
-    nlohmann::json classify = nlohmann::json::parse(f)["steps"][0];
-    const double s[3] = {double(size[0]) / 192, double(size[1]) / 192, double(size[2]) / 128};
-    for (auto& o : classify["ellipsoids"]["classes"][0]["outlines"]) {
-        o["slice"] = std::llround((o["slice"].get<double>() + 0.5) * s[2] - 0.5);
-        for (auto& p : o["polygon"])
-            p = {(p[0].get<double>() + 0.5) * s[0] - 0.5, (p[1].get<double>() + 0.5) * s[1] - 0.5};
-    }
-    return classify;
-}
-
-void writeJson(const fs::path& path, const nlohmann::json& doc) { std::ofstream(path) << doc.dump(1); }
 
 void row(const char* what, double mbps, double boundMbps, const char* goal) {
     const double ratio = mbps / boundMbps;
@@ -443,35 +375,9 @@ int main(int argc, char** argv) {
     for (const cb::BrickFile& f : files) fs::remove(f.path);
 
     // 6. The 6-step recipe by slabs, in a 6 GiB memory cgroup, from the evicted blob.
-    const std::string sourceHash = [&] {
-        std::FILE* p = ::popen((bin + " info '" + atlas.string() + "' --json").c_str(), "r");
-        std::string out;
-        char buf[4096];
-        for (size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
-        ::pclose(p);
-        return nlohmann::json::parse(out)["sources"][0]["contentHash"].get<std::string>();
-    }();
-    const nlohmann::json colour = scaledLiverClass(size);
-    const nlohmann::json source = {{"name", "rgb"}, {"hash", sourceHash}};
-    writeJson(dir / "box.recipe.json",
-              {{"format", "cryoatlas-recipe-2"}, {"object", "box"}, {"source", source},
-               {"steps",
-                {colour,
-                 {{"op", "region"},
-                  {"box", {{"min", {size[0] / 3, size[1] / 3, size[2] / 3}},
-                           {"max", {size[0] / 2, size[1] / 2, size[2] / 3 + size[2] / 10}}}}},
-                 {{"op", "dilate"}, {"radius", 1}}}}});
-    writeJson(dir / "six.recipe.json",
-              {{"format", "cryoatlas-recipe-2"}, {"object", "liver colour"}, {"source", source},
-               {"steps",
-                {colour,
-                 {{"op", "open"}, {"radius", 1}},
-                 {{"op", "components"}, {"connectivity", 6}, {"select", "largest"}},
-                 {{"op", "fill-holes"}},
-                 {{"op", "close"}, {"radius", 1}},
-                 {{"op", "logical"}, {"operation", "subtract"}, {"entry", {{"name", "box"}, {"version", 1}}}}}}});
+    const SixStepRecipe recipes = writeSixStepRecipe(dir, size, atlasSourceHash(bin, atlas));
     const std::string slabs = "64";
-    if (runChild({bin, "commit", atlas.string(), "--recipe", (dir / "box.recipe.json").string(),
+    if (runChild({bin, "commit", atlas.string(), "--recipe", recipes.box.string(),
                   "--name", "box", "--slabs", slabs, "--threads", threads, "--quiet"})
             .status != 0) {
         std::fprintf(stderr, "bench_scale: commit of the box failed\n");
@@ -486,7 +392,7 @@ int main(int argc, char** argv) {
     evictBlob();
     const Run six = runChild({"/bin/sh", "-c",
                               cgroup.enter() + "'" + bin + "' commit '" + atlas.string() +
-                                  "' --recipe '" + (dir / "six.recipe.json").string() +
+                                  "' --recipe '" + recipes.six.string() +
                                   "' --name liver-colour --slabs " + slabs + " --threads " + threads +
                                   " --quiet"});
     const int64_t cgroupPeak = cgroup.peakBytes();
