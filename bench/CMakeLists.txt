@@ -54,3 +54,11 @@ target_include_directories(bench_scale PRIVATE ${BLOSC_INCLUDE_DIR})
 target_link_libraries(bench_scale PRIVATE ${BLOSC_LIBRARY} zstd::libzstd_shared)
 target_compile_definitions(bench_scale PRIVATE CRYOATLAS_BINARY="$<TARGET_FILE:cryoatlas>")
 add_dependencies(bench_scale cryoatlas)
+# Across processes: the 6-step recipe by `mpirun -np N cryoatlas-mpi commit` against one
+# process, strong scaling at 1 and 2 processes and weak scaling at 1 .. 4.
+if(CRYOATLAS_WITH_MPI)
+    cryoatlas_bench(mpi nlohmann_json::nlohmann_json)
+    target_compile_definitions(bench_mpi PRIVATE CRYOATLAS_BINARY="$<TARGET_FILE:cryoatlas>"
+                                                 CRYOATLAS_MPI_BINARY="$<TARGET_FILE:cryoatlas-mpi>")
+    add_dependencies(bench_mpi cryoatlas cryoatlas-mpi)
+endif()

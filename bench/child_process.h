@@ -35,8 +35,9 @@ inline int64_t statusField(pid_t pid, const char* field) {
     return -1;
 }
 
-// Runs argv as a child process, sampling its memory until it exits.
-inline Run runChild(const std::vector<std::string>& args) {
+/// Runs argv as a child process, its stdout to `out` (results; errors still reach stderr),
+/// sampling its memory until it exits.
+inline Run runChild(const std::vector<std::string>& args, const std::string& out = "/dev/null") {
     std::vector<char*> argv;
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
@@ -44,8 +45,8 @@ inline Run runChild(const std::vector<std::string>& args) {
     const auto t0 = std::chrono::steady_clock::now();
     const pid_t pid = fork();
     if (pid == 0) {
-        const int null = ::open("/dev/null", O_WRONLY);  // results; errors still reach stderr
-        ::dup2(null, STDOUT_FILENO);
+        const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        ::dup2(fd, STDOUT_FILENO);
         execv(argv[0], argv.data());
         std::perror("execv");
         _exit(127);
