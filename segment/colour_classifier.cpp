@@ -7,6 +7,7 @@
 #include <cstring>
 #include <limits>
 
+#include "atlas/core/bit_count.h"
 #include "atlas/core/error.h"
 #include "atlas/core/parallel.h"
 
@@ -173,11 +174,7 @@ ColourTable::ColourTable(const EllipsoidSet& set, bool threaded) : mWords(size_t
         threaded);
 }
 
-int64_t ColourTable::count() const {
-    int64_t n = 0;
-    for (uint64_t w : mWords) n += std::popcount(w);
-    return n;
-}
+int64_t ColourTable::count() const { return countBits(mWords.data(), mWords.size()); }
 
 // ---- Row driver shared by the kernels ----
 

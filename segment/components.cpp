@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "atlas/core/bit_count.h"
 #include "atlas/core/error.h"
 #include "atlas/core/parallel.h"
 #include "segment/component_runs.h"
@@ -28,6 +29,17 @@ inline Edges edges(uint64_t w, uint64_t carry) {
     return {w & ~shifted, ~w & shifted};
 }
 
+/// The runs that start in a row of `words` words.
+CRYOATLAS_POPCNT_CLONES int64_t runStarts(const uint64_t* row, int64_t words) {
+    int64_t n = 0;
+    uint64_t carry = 0;
+    for (int64_t i = 0; i < words; ++i) {
+        n += std::popcount(edges(row[i], carry).starts);
+        carry = row[i] >> 63;
+    }
+    return n;
+}
+
 void extractRuns(const Mask& mask, RunLabelling& out, bool threaded) {
     const int64_t words = mask.wordsPerRow(), ny = mask.dim(1), rows = mask.rowCount();
     constexpr int64_t kRowGrain = 1024;
@@ -35,16 +47,8 @@ void extractRuns(const Mask& mask, RunLabelling& out, bool threaded) {
     parallelChunks(
         0, rows, kRowGrain,
         [&](int64_t r0, int64_t r1) {
-            for (int64_t r = r0; r < r1; ++r) {
-                const uint64_t* row = mask.row(r % ny, r / ny);
-                int64_t n = 0;
-                uint64_t carry = 0;
-                for (int64_t i = 0; i < words; ++i) {
-                    n += std::popcount(edges(row[i], carry).starts);
-                    carry = row[i] >> 63;
-                }
-                out.rowStart[size_t(r + 1)] = n;
-            }
+            for (int64_t r = r0; r < r1; ++r)
+                out.rowStart[size_t(r + 1)] = runStarts(mask.row(r % ny, r / ny), words);
         },
         threaded);
     for (int64_t r = 0; r < rows; ++r) out.rowStart[size_t(r + 1)] += out.rowStart[size_t(r)];

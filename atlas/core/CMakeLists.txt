@@ -1,4 +1,5 @@
 cryoatlas_module(core
+    bit_count.cpp
     chunked_zstd.cpp
     error.h
     geometry.cpp

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "atlas/core/bit_count.h"
 #include "atlas/core/error.h"
 #include "atlas/core/hash.h"
 
@@ -26,11 +27,7 @@ Mask Mask::uninitialised(const Dims& dims, const Geometry& geometry) {
     return Mask(dims, geometry, NoFill{});
 }
 
-int64_t Mask::count() const {
-    int64_t n = 0;
-    for (uint64_t w : mWords) n += std::popcount(w);
-    return n;
-}
+int64_t Mask::count() const { return countBits(mWords.data(), mWords.size()); }
 
 void Mask::clearPadding() {
     if (mWordsPerRow == 0) return;
@@ -92,7 +89,7 @@ std::string hashMask(const Mask& mask) {
     return h.hex();
 }
 
-MaskDelta compareMasks(const Mask& before, const Mask& after) {
+CRYOATLAS_POPCNT_CLONES MaskDelta compareMasks(const Mask& before, const Mask& after) {
     if (before.dims() != after.dims())
         throw UsageError("masks on a " + formatDims(before.dims()) + " and a " +
                          formatDims(after.dims()) + " grid cannot be compared voxel by voxel");

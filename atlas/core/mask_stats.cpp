@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 
+#include "atlas/core/bit_count.h"
 #include "atlas/core/parallel.h"
 
 namespace cryoatlas {
@@ -14,6 +15,19 @@ struct Partial {
     int64_t voxels = 0;
     Dims lo{INT64_MAX, INT64_MAX, INT64_MAX}, hi{-1, -1, -1};
 };
+
+/// Row (y, z) of `words` words into q: its voxels and their bounds.
+CRYOATLAS_POPCNT_CLONES void addRow(const uint64_t* row, int64_t words, int64_t y, int64_t z,
+                                    Partial& q) {
+    for (int64_t w = 0; w < words; ++w) {
+        if (!row[w]) continue;
+        q.voxels += std::popcount(row[w]);
+        const int64_t x0 = w * 64 + std::countr_zero(row[w]);
+        const int64_t x1 = w * 64 + 63 - std::countl_zero(row[w]);
+        q.lo = {std::min(q.lo[0], x0), std::min(q.lo[1], y), std::min(q.lo[2], z)};
+        q.hi = {std::max(q.hi[0], x1), std::max(q.hi[1], y), std::max(q.hi[2], z)};
+    }
+}
 
 }  // namespace
 
@@ -30,17 +44,7 @@ void MaskStatsBuilder::add(const Mask& mask, int64_t z0, bool threaded) {
         [&](int64_t zb, int64_t ze) {
             Partial q;
             for (int64_t z = zb; z < ze; ++z)
-                for (int64_t y = 0; y < d[1]; ++y) {
-                    const uint64_t* row = mask.row(y, z);
-                    for (int64_t w = 0; w < mask.wordsPerRow(); ++w) {
-                        if (!row[w]) continue;
-                        q.voxels += std::popcount(row[w]);
-                        const int64_t x0 = w * 64 + std::countr_zero(row[w]);
-                        const int64_t x1 = w * 64 + 63 - std::countl_zero(row[w]);
-                        q.lo = {std::min(q.lo[0], x0), std::min(q.lo[1], y), std::min(q.lo[2], z)};
-                        q.hi = {std::max(q.hi[0], x1), std::max(q.hi[1], y), std::max(q.hi[2], z)};
-                    }
-                }
+                for (int64_t y = 0; y < d[1]; ++y) addRow(mask.row(y, z), mask.wordsPerRow(), y, z, q);
             return q;
         },
         [](Partial a, const Partial& b) {
