@@ -8,7 +8,16 @@
 #include <cstddef>
 #include <cstdint>
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(__SANITIZE_ADDRESS__)
+// Sanitizer builds keep one body: their runtime starts after the loader runs the resolvers.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define CRYOATLAS_SANITIZED 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define CRYOATLAS_SANITIZED 1
+#endif
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(CRYOATLAS_SANITIZED)
 #define CRYOATLAS_POPCNT_CLONES __attribute__((target_clones("popcnt", "default")))
 #else
 #define CRYOATLAS_POPCNT_CLONES
