@@ -9,7 +9,7 @@
 //    with more processes than cores are marked oversubscribed.
 // The source is written by `phantom --into` just before, so it is in the page cache: these are
 // compute figures (bench_scale has the disk-bound ones). Medians of --runs rounds (3), the
-// variants alternating within each round.
+// variants alternating within each round, each run twice in a row and the second timed.
 //   bench_mpi [--size X,Y,Z] [--weak-depth D] [--max-np N] [--runs R] [--dir DIR] [--keep]
 #include <sys/statvfs.h>
 
@@ -95,6 +95,14 @@ bool measure(std::vector<Variant>& variants, int runs, const std::string& bin,
     const std::string out = (atlas.parent_path() / "commit.json").string();
     for (int round = 0; round < runs; ++round)
         for (Variant& v : variants) {
+            // Twice in a row, the second timed: here the first run after another variant was
+            // 0.2 to 0.3 s slower in every variant (the kernel's memory after a run of another
+            // shape), which alternating would otherwise charge to every run.
+            const std::string warm = "six-" + std::to_string(serial++);
+            if (runChild(v.command(warm), out).status != 0) {
+                std::fprintf(stderr, "bench_mpi: %s failed\n", v.label.c_str());
+                return false;
+            }
             const std::string name = "six-" + std::to_string(serial++);
             const Run r = runChild(v.command(name), out);
             if (r.status != 0) {
