@@ -4,6 +4,10 @@
 // volume; otherwise fixed-size chunks are byte-swapped and converted, so memory stays bounded.
 #include "ingest/raw_decode.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <system_error>
@@ -318,6 +322,18 @@ protected:
 class RawFileReader final : public RawReaderBase {
 public:
     explicit RawFileReader(const RawFileData& d) : RawReaderBase(d), mStart(dataStart(d)) {}
+    ~RawFileReader() override {
+        if (mHintFd >= 0) ::close(mHintFd);
+    }
+    void willNeed(int64_t z0, int64_t z1) override {
+        z0 = std::clamp<int64_t>(z0, 0, dims()[2]);
+        z1 = std::clamp<int64_t>(z1, z0, dims()[2]);
+        if (z0 == z1) return;
+        if (mHintFd < 0) mHintFd = ::open(mData.path.c_str(), O_RDONLY | O_CLOEXEC);
+        if (mHintFd < 0) return;  // only a hint: the read will say what is wrong
+        ::posix_fadvise(mHintFd, off_t(mStart + uint64_t(z0) * sliceBytes()),
+                        off_t(uint64_t(z1 - z0) * sliceBytes()), POSIX_FADV_WILLNEED);
+    }
     void read(int64_t z0, AnyVolume& slab, Progress& progress, bool) override {
         const RawLayout layout = slabLayout(z0, slab);
         std::ifstream f = openFile(mData.path);
@@ -329,6 +345,7 @@ public:
 
 private:
     uint64_t mStart;
+    int mHintFd = -1;
 };
 
 class CompressedFileReader final : public RawReaderBase {

@@ -214,6 +214,7 @@ public:
             std::max<int64_t>(1, ctx.dims[0] * ctx.dims[1] * int64_t(voxelBytes(reader.type())));
         const int64_t fit = std::max<int64_t>(1, ctx.readBytes / sliceBytes);
         for (mDepth = std::min(fit, ctx.slabDepth); ctx.slabDepth % mDepth != 0;) --mDepth;
+        mHintSlices = std::max<int64_t>(mDepth, kHintBytes / sliceBytes);
     }
     ~SourceBlocks() {
         if (mAhead.valid()) mAhead.wait();
@@ -238,6 +239,16 @@ public:
             }
         }
         if (readNext && mOrigin + (k + 1) * mDepth < mEnd && mNextHolds != k + 1) {
+            // The blocks after the next one, about kHintBytes of them, fetched by the kernel in
+            // the background: with a file on a disk, one block in flight at a time reads at a
+            // fraction of its bandwidth.
+            // Hinted again when less than half of that is left ahead.
+            const int64_t from = mOrigin + (k + 2) * mDepth;
+            if (from + mHintSlices / 2 >= mHintedTo && mHintedTo < mEnd) {
+                const int64_t a = std::max(from, mHintedTo);
+                mHintedTo = std::min(mEnd, from + mHintSlices);
+                if (a < mHintedTo) mReader.willNeed(a, mHintedTo);
+            }
             mNextHolds = k + 1;
             mAhead = std::async(std::launch::async, [this, k] { readInto(mNext, k + 1); });
         }
@@ -255,7 +266,10 @@ private:
 
     SlabReader& mReader;
     const RunContext& mCtx;
+    static constexpr int64_t kHintBytes = int64_t(256) << 20;
     int64_t mDepth = 1;
+    int64_t mHintSlices = 1;
+    int64_t mHintedTo = 0;  ///< the slices hinted so far end here
     int64_t mOrigin = 0, mEnd = 0;
     std::optional<AnyVolume> mCurrent, mNext;
     int64_t mCurrentHolds = -1, mNextHolds = -1;  ///< the block each buffer holds

@@ -124,6 +124,7 @@ public:
     VoxelType type() const override { return mBlob->type(); }
     const Dims& dims() const override { return mBlob->dims(); }
     Geometry geometry() const override { return mGeometry; }
+    void willNeed(int64_t z0, int64_t z1) override { mBlob->willNeed(z0, z1); }
     void read(int64_t z0, AnyVolume& slab, Progress& progress, bool threaded) override {
         try {
             mBlob->read(z0, slab, progress, threaded);

@@ -27,6 +27,10 @@ public:
     /// Advances `progress` by one per slice. Threaded over slices where the format allows; the
     /// voxels do not depend on it. Throws InputError naming the file that cannot be read.
     virtual void read(int64_t z0, AnyVolume& slab, Progress& progress, bool threaded) = 0;
+    /// A hint that slices [z0, z1) will be read soon, so that a reader of a file can have the
+    /// kernel fetch them in the background (many reads in flight keep a disk busy; one read of a
+    /// few slices at a time does not). Nothing by default.
+    virtual void willNeed(int64_t /*z0*/, int64_t /*z1*/) {}
 };
 
 /// UsageError unless `slab` is of the reader's type and x, y size and fits at z0 in its volume
