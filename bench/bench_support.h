@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -59,6 +60,16 @@ inline std::pair<double, double> medianSecondsAlternating(int runs, const std::f
         }
     }
     return {median(std::move(ta)), median(std::move(tb))};
+}
+
+/// "X,Y,Z" (a --size option's value) into size; false when it is not three integers.
+inline bool parseSize(const char* text, int64_t size[3]) {
+    long long x = 0, y = 0, z = 0;
+    if (std::sscanf(text, "%lld,%lld,%lld", &x, &y, &z) != 3) return false;
+    size[0] = x;
+    size[1] = y;
+    size[2] = z;
+    return true;
 }
 
 /// $CRYOATLAS_DATA, else ../shared/data beside the repository, when it exists.

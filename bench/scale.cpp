@@ -183,9 +183,7 @@ int main(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--size" && i + 1 < argc) {
-            if (std::sscanf(argv[++i], "%lld,%lld,%lld", reinterpret_cast<long long*>(&size[0]),
-                            reinterpret_cast<long long*>(&size[1]),
-                            reinterpret_cast<long long*>(&size[2])) != 3) {
+            if (!parseSize(argv[++i], size)) {
                 std::fprintf(stderr, "bench_scale: --size X,Y,Z\n");
                 return 2;
             }

@@ -400,6 +400,38 @@ TEST(RecipeSlabs, SeedsAndTheirErrorsAreTheWholeRuns) {
     }
 }
 
+TEST(RecipeSlabs, ProcessesNeedASliceEachAndTheirErrorsReachAll) {
+    Sources res;
+    Volume<uint8_t> thin({8, 8, 3}, 200);
+    res.add("ct", thin);
+    const Recipe r = onSource("ct", res.source({"ct", ""}),
+                              {{{"op", "classify"}, {"threshold", {{"lo", 100}, {"hi", 255}}}},
+                               {{"op", "components"}, {"select", "largest"}}});
+    std::vector<std::string> errors(4);
+    test::runOnThreadRanks(4, [&](Ranks& ranks) {
+        SlabRunOptions o;
+        o.ranks = &ranks;
+        try {
+            runRecipeBySlabs(r, res, nullptr, o);
+        } catch (const UsageError& e) {
+            errors[size_t(ranks.rank())] = e.what();
+        }
+    });
+    EXPECT_NE(errors[0].find("needs at least 4 slices, one per process"), std::string::npos)
+        << errors[0];
+    for (const std::string& e : errors) EXPECT_EQ(e, errors[0]);
+    // Three processes on three slices: parts of one slice each.
+    Volume<uint8_t> three({8, 8, 3}, 0);
+    for (int64_t z = 0; z < 3; ++z) three(1 + z, 2, z) = 200;  // one diagonal component
+    res.add("ct3", three);
+    const Recipe diagonal = onSource("ct3", res.source({"ct3", ""}),
+                                     {{{"op", "classify"}, {"threshold", {{"lo", 100}, {"hi", 255}}}},
+                                      {{"op", "components"}, {"connectivity", 26}, {"select", "largest"}}});
+    const RecipeResult whole = runRecipe(diagonal, res);
+    EXPECT_EQ(whole.componentCount, 1);
+    expectSameAcrossProcesses(diagonal, res, slabsOf(1), whole);
+}
+
 TEST(RecipeSlabs, StepsNotRunBySlabsAreRefusedBeforeAnyWork) {
     Sources res = phantomSources(smallPhantom());
     int sinkCalls = 0;

@@ -43,16 +43,9 @@ protected:
 
     /// `mpirun -q --oversubscribe -np N cryoatlas-mpi ARGS`, stdout and stderr captured.
     RunResult mpi(int n, const std::string& args) {
-        const fs::path out = dir / ".mpi-stdout", err = dir / ".mpi-stderr";
-        const std::string cmd = mpirun() + " -q --oversubscribe -np " + std::to_string(n) + " '" +
-                                CRYOATLAS_MPI_BINARY + "' " + args + " >'" + out.string() +
-                                "' 2>'" + err.string() + "' </dev/null";
-        const int raw = std::system(cmd.c_str());
-        RunResult r;
-        r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-        r.out = readFile(out);
-        r.err = readFile(err);
-        return r;
+        return runProgram(mpirun() + " -q --oversubscribe -np " + std::to_string(n) + " '" +
+                              CRYOATLAS_MPI_BINARY + "'",
+                          args, dir.path());
     }
     std::string a() const { return "'" + atlas.string() + "' "; }
     static std::string recipe(const std::string& name) {

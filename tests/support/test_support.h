@@ -76,17 +76,24 @@ struct RunResult {
     std::string err;
 };
 
-/// Runs the built cryoatlas with `args` (a shell-quoted string), capturing stdout and stderr.
-inline RunResult runCli(const std::string& args, const fs::path& scratch) {
+/// Runs `program` (a shell command line, such as a quoted executable) with `args` (a
+/// shell-quoted string), capturing stdout and stderr.
+inline RunResult runProgram(const std::string& program, const std::string& args,
+                            const fs::path& scratch) {
     const fs::path out = scratch / ".cli-stdout", err = scratch / ".cli-stderr";
-    const std::string cmd = std::string("'") + CRYOATLAS_BINARY + "' " + args + " >'" +
-                            out.string() + "' 2>'" + err.string() + "' </dev/null";
+    const std::string cmd = program + " " + args + " >'" + out.string() + "' 2>'" + err.string() +
+                            "' </dev/null";
     const int raw = std::system(cmd.c_str());
     RunResult r;
     r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
     r.out = readFile(out);
     r.err = readFile(err);
     return r;
+}
+
+/// Runs the built cryoatlas with `args` (a shell-quoted string), capturing stdout and stderr.
+inline RunResult runCli(const std::string& args, const fs::path& scratch) {
+    return runProgram(std::string("'") + CRYOATLAS_BINARY + "'", args, scratch);
 }
 
 /// A refused command's stderr: one line, "cryoatlas: error: ...", that mentions `mentions`.
