@@ -40,7 +40,7 @@ struct RunContext {
     Geometry geometry;
     bool threaded = true;
     int64_t slabDepth = 64;
-    int64_t readBytes = int64_t(16) << 20;
+    int64_t readBytes = int64_t(64) << 20;
     std::filesystem::path scratchDir;
     Progress* progress = nullptr;
     bool prefixed = false;  ///< an error on its way out already names its step
@@ -200,12 +200,13 @@ LogicalOp combineOp(CombineMode mode) {
     }
 }
 
-/// The source by fixed blocks of a few slices from the first row a stage is asked for (0 with
-/// one process), each read once, the next one read ahead on another thread while the current
-/// one is classified (a sweep asks for blocks in order), into two buffers that are reused.
-/// Blocks are small (SlabRunOptions::readBytes, 16 MB): this VM fills every fresh page on its first touch, at about
-/// 0.6 GB/s, so two buffers of 64 slices of 1024 x 1024 colour voxels cost 0.7 s of kernel time
-/// in each process, and small buffers stay in the caches too.
+/// The source by fixed blocks of some slices from the first row a stage is asked for (0 with one
+/// process), each read once, the next one read ahead on another thread while the current one is
+/// classified (a sweep asks for blocks in order), into two buffers that are reused, and the
+/// kernel told of the 256 MB after them. Blocks hold about SlabRunOptions::readBytes (64 MB), not
+/// a whole slab: this VM fills every fresh page on its first touch, at about 0.6 GB/s, so two
+/// buffers of 64 slices of 1024 x 1024 colour cost 0.7 s of kernel time in each process; blocks of
+/// 16 MB cost less again but read a cold source at 0.8 of 64 MB blocks' rate.
 class SourceBlocks {
 public:
     SourceBlocks(SlabReader& reader, const RunContext& ctx) : mReader(reader), mCtx(ctx) {
@@ -242,15 +243,19 @@ public:
             // The blocks after the next one, about kHintBytes of them, fetched by the kernel in
             // the background: with a file on a disk, one block in flight at a time reads at a
             // fraction of its bandwidth.
-            // Hinted again when less than half of that is left ahead.
+            // Hinted again when less than half of that is left ahead, on the reading thread:
+            // the kernel allocates the pages in the caller's time.
             const int64_t from = mOrigin + (k + 2) * mDepth;
+            int64_t hintFrom = 0, hintTo = 0;
             if (from + mHintSlices / 2 >= mHintedTo && mHintedTo < mEnd) {
-                const int64_t a = std::max(from, mHintedTo);
-                mHintedTo = std::min(mEnd, from + mHintSlices);
-                if (a < mHintedTo) mReader.willNeed(a, mHintedTo);
+                hintFrom = std::max(from, mHintedTo);
+                hintTo = mHintedTo = std::min(mEnd, from + mHintSlices);
             }
             mNextHolds = k + 1;
-            mAhead = std::async(std::launch::async, [this, k] { readInto(mNext, k + 1); });
+            mAhead = std::async(std::launch::async, [this, k, hintFrom, hintTo] {
+                readInto(mNext, k + 1);
+                if (hintFrom < hintTo) mReader.willNeed(hintFrom, hintTo);
+            });
         }
         return *mCurrent;
     }

@@ -46,8 +46,9 @@ struct SlabRunOptions {
     /// Rows of each slab that the run sweeps (and of each fixed slab of a global step), >= 1.
     int64_t slabDepth = 64;
     /// How much of the source one read takes at most (a whole number of slices, at least one,
-    /// dividing slabDepth); the next read is made while this one is classified.
-    int64_t readBytes = int64_t(16) << 20;
+    /// dividing slabDepth); the next read is made while this one is classified, and the kernel is
+    /// told of the 256 MB after it.
+    int64_t readBytes = int64_t(64) << 20;
     /// Stop after steps[until]; none: every step.
     std::optional<size_t> until;
     bool threaded = true;
