@@ -37,12 +37,16 @@ cryoatlas_test_suite(cli cryoatlas::core cryoatlas::ingest nlohmann_json::nlohma
 cryoatlas_test_suite(realdata cryoatlas::core cryoatlas::ingest cryoatlas::segment nlohmann_json::nlohmann_json)
 # Differential tests against ITK (segment operations as partitions or exact masks, and interop
 # conformance of the NRRD, NIfTI and MetaImage files both sides write).
-# mpirun -np 1 .. 4 cryoatlas-mpi as a user runs it (tests/mpi), with MPI only.
+# mpirun -np 1 .. 4 cryoatlas-mpi as a user runs it (tests/mpi); built without MPI too, where
+# its tests skip saying why.
+cryoatlas_test_suite(mpi cryoatlas::core nlohmann_json::nlohmann_json)
 if(CRYOATLAS_WITH_MPI)
-    cryoatlas_test_suite(mpi cryoatlas::core nlohmann_json::nlohmann_json)
     target_compile_definitions(cryoatlas_mpi_tests PRIVATE
         CRYOATLAS_MPI_BINARY="$<TARGET_FILE:cryoatlas-mpi>")
     add_dependencies(cryoatlas_mpi_tests cryoatlas cryoatlas-mpi)
+else()
+    target_compile_definitions(cryoatlas_mpi_tests PRIVATE CRYOATLAS_MPI_BINARY="")
+    add_dependencies(cryoatlas_mpi_tests cryoatlas)
 endif()
 if(TARGET cryoatlas::itk_peer)
     cryoatlas_test_suite(itk cryoatlas::segment cryoatlas::ingest cryoatlas::interop cryoatlas::itk_peer)

@@ -3,7 +3,8 @@
 // statistics, the recipe with its fits), for the phantom's example recipes, among them one that
 // subtracts another entry and one with components and 3-D holes; and bad input gives one error
 // line from rank 0, a non-zero status and an unchanged atlas, with errors found by one process
-// alone (a seed on background in another's part) too. Skips when mpirun is not installed.
+// alone (a seed on background in another's part) too. Skips, saying why, when the build has no
+// MPI or mpirun is not installed.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -31,6 +32,9 @@ std::string mpirun() {
 class MpiCommit : public ::testing::Test {
 protected:
     void SetUp() override {
+        if (std::string(CRYOATLAS_MPI_BINARY).empty())
+            GTEST_SKIP() << "built without MPI (CRYOATLAS_WITH_MPI off, or libopenmpi-dev not "
+                            "found; scripts/install-deps.sh installs it): skipped";
         if (mpirun().empty()) GTEST_SKIP() << "mpirun not found (Debian's openmpi-bin): skipped";
         // Open MPI refuses root unless told twice; CI runs as root.
         ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
