@@ -1026,10 +1026,9 @@ std::vector<int64_t> sweepParts(SlabRun& run, const RunContext& ctx, size_t coun
         ranks.send(0, header.take());
         if (!failure) {
             uint64_t offset = 0;
+            const size_t sliceBytes = size_t(sliceWords(ctx.emptyRows(0, 1))) * sizeof(uint64_t);
             forEachSlab(ctx.core, [&](int64_t z0, int64_t z1) {
-                std::string bytes(size_t(sliceWords(ctx.emptyRows(z0, z0 + 1)) * (z1 - z0)) *
-                                      sizeof(uint64_t),
-                                  '\0');
+                std::string bytes(sliceBytes * size_t(z1 - z0), '\0');
                 spool.read(offset, bytes.data(), bytes.size());
                 offset += bytes.size();
                 ranks.send(0, bytes);

@@ -17,44 +17,12 @@
 #include "ingest/phantom.h"
 #include "segment/recipe.h"
 #include "segment/recipe_runner.h"
+#include "support/phantom_sources.h"
 
 namespace cryoatlas {
 namespace {
 
 namespace fs = std::filesystem;
-
-/// Serves the phantom's RGB volume as source "rgb" and its CT as source "ct" (with their content
-/// hashes checked), and entry NAME at version 1 as the mask of examples/phantom/NAME.recipe.json
-/// (what the demo commits as version 1), run once.
-class PhantomResolver : public segment::RecipeResolver {
-public:
-    explicit PhantomResolver(const ingest::Phantom& p)
-        : mRgb(p.rgb), mCt(p.ct), mRgbHash(hashVolume(mRgb)), mCtHash(hashVolume(mCt)) {}
-    const AnyVolume& source(const segment::SourceRef& ref) override {
-        const bool rgb = ref.name == "rgb";
-        if (!rgb && ref.name != "ct") throw NotFoundError("no source " + ref.name);
-        const std::string& hash = rgb ? mRgbHash : mCtHash;
-        if (ref.hash != hash)
-            throw InputError("phantom " + ref.name + " hash differs from the recipe's: " + hash);
-        return rgb ? mRgb : mCt;
-    }
-    Mask entryMask(const segment::EntryRef& ref) override {
-        const fs::path path = fs::path(CRYOATLAS_SOURCE_DIR) / "examples" / "phantom" /
-                              (ref.name + ".recipe.json");
-        if (ref.version != 1 || !fs::exists(path))
-            throw NotFoundError("no entry " + ref.name + "@" + std::to_string(ref.version));
-        auto it = mEntries.find(ref.name);
-        if (it == mEntries.end())
-            it = mEntries.emplace(ref.name, segment::runRecipe(segment::readRecipe(path.string()), *this).mask)
-                     .first;
-        return it->second;
-    }
-
-private:
-    AnyVolume mRgb, mCt;
-    std::string mRgbHash, mCtHash;
-    std::map<std::string, Mask> mEntries;
-};
 
 const ingest::Phantom& phantom() {
     static const ingest::Phantom p = ingest::makePhantom(ingest::PhantomOptions{});
@@ -119,7 +87,7 @@ const std::map<std::string, std::vector<std::string>>& unionObjects() {
 
 TEST(PhantomRecipes, RecoverEveryObjectWithDiceAtLeast095) {
     const ingest::Phantom& p = phantom();
-    PhantomResolver resolver(p);
+    test::Sources resolver = test::phantomSources(p);
     const Volume<uint8_t> labelsOnCt = ctLabels(p);
     std::map<std::string, int> labelOf;
     std::map<std::string, bool> thin;
@@ -190,7 +158,7 @@ TEST(PhantomRecipes, ConvertedExamplesGiveTheMasksOfFormatOne) {
         {"vertebra_marrow", "c04d2da83cdb2e4aa3992cad424806c4632fe8e0070f2d7181d08c76d04a42b4"},
     };
     const ingest::Phantom& p = phantom();
-    PhantomResolver resolver(p);
+    test::Sources resolver = test::phantomSources(p);
     const fs::path old = fs::path(CRYOATLAS_SOURCE_DIR) / "tests" / "data" / "recipe-format1";
     int checked = 0;
     for (const auto& f : recipes()) {
@@ -210,7 +178,7 @@ TEST(PhantomRecipes, ConvertedExamplesGiveTheMasksOfFormatOne) {
 
 TEST(PhantomRecipes, RunsAreBitIdenticalAcrossThreadsAndRuns) {
     const ingest::Phantom& p = phantom();
-    PhantomResolver resolver(p);
+    test::Sources resolver = test::phantomSources(p);
     for (const char* name : {"muscle_back_left", "kidney_left", "skin", "vertebra_ct"}) {
         const auto path = fs::path(CRYOATLAS_SOURCE_DIR) / "examples" / "phantom" /
                           (std::string(name) + ".recipe.json");

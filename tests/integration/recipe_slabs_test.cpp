@@ -83,6 +83,24 @@ void expectSameAcrossProcesses(const Recipe& r, RecipeResolver& res, const SlabR
     }
 }
 
+/// Runs `r` by slabs shared by n processes (threads) that each expect to fail with an E: each
+/// one's message (empty where it did not throw an E).
+template <class E>
+std::vector<std::string> errorsOnProcesses(int n, const Recipe& r, RecipeResolver& res,
+                                           SlabRunOptions o = {}) {
+    std::vector<std::string> errors(static_cast<size_t>(n));
+    test::runOnThreadRanks(n, [&](Ranks& ranks) {
+        SlabRunOptions shared = o;
+        shared.ranks = &ranks;
+        try {
+            runRecipeBySlabs(r, res, nullptr, shared);
+        } catch (const E& e) {
+            errors[size_t(ranks.rank())] = e.what();
+        }
+    });
+    return errors;
+}
+
 /// Runs `r` whole and by slabs of `depth` (in one process, and shared by processes unless
 /// `acrossProcesses` is false), and expects the same results; the slabs, put together, and the
 /// grid built from them, must be the whole mask's.
@@ -284,16 +302,7 @@ TEST(RecipeSlabs, FillBetweenSlicesAlongZFromOutlinesAndFromTheMask) {
         expectSameAsWholeRun(fromMask, res, depth, std::nullopt, false);
     }
     // The mask's own key slices span every process's part: refused there, before any work.
-    std::vector<std::string> errors(2);
-    test::runOnThreadRanks(2, [&](Ranks& ranks) {
-        SlabRunOptions o;
-        o.ranks = &ranks;
-        try {
-            runRecipeBySlabs(fromMask, res, nullptr, o);
-        } catch (const InputError& e) {
-            errors[size_t(ranks.rank())] = e.what();
-        }
-    });
+    const std::vector<std::string> errors = errorsOnProcesses<InputError>(2, fromMask, res);
     EXPECT_EQ(errors[0].rfind("steps[4] (fill-between-slices): fill-between-slices of the mask's "
                               "own slices is not run across processes yet",
                               0),
@@ -386,16 +395,8 @@ TEST(RecipeSlabs, SeedsAndTheirErrorsAreTheWholeRuns) {
     // Shared by processes, only the one whose part holds the seed finds it on background; every
     // process throws its error, and none waits for ever.
     for (int n : {2, 3, 4}) {
-        std::vector<std::string> errors(static_cast<size_t>(n));
-        test::runOnThreadRanks(n, [&](Ranks& ranks) {
-            SlabRunOptions o = slabsOf(3);
-            o.ranks = &ranks;
-            try {
-                runRecipeBySlabs(onBackground, res, nullptr, o);
-            } catch (const InputError& e) {
-                errors[size_t(ranks.rank())] = e.what();
-            }
-        });
+        const std::vector<std::string> errors =
+            errorsOnProcesses<InputError>(n, onBackground, res, slabsOf(3));
         for (const std::string& e : errors) EXPECT_EQ(e, wholeError) << n << " processes";
     }
 }
@@ -407,16 +408,7 @@ TEST(RecipeSlabs, ProcessesNeedASliceEachAndTheirErrorsReachAll) {
     const Recipe r = onSource("ct", res.source({"ct", ""}),
                               {{{"op", "classify"}, {"threshold", {{"lo", 100}, {"hi", 255}}}},
                                {{"op", "components"}, {"select", "largest"}}});
-    std::vector<std::string> errors(4);
-    test::runOnThreadRanks(4, [&](Ranks& ranks) {
-        SlabRunOptions o;
-        o.ranks = &ranks;
-        try {
-            runRecipeBySlabs(r, res, nullptr, o);
-        } catch (const UsageError& e) {
-            errors[size_t(ranks.rank())] = e.what();
-        }
-    });
+    const std::vector<std::string> errors = errorsOnProcesses<UsageError>(4, r, res);
     EXPECT_NE(errors[0].find("needs at least 4 slices, one per process"), std::string::npos)
         << errors[0];
     for (const std::string& e : errors) EXPECT_EQ(e, errors[0]);

@@ -1,6 +1,8 @@
-// A RecipeResolver for tests that run recipes in memory: sources by name, and entries NAME@1 as
-// the whole run of examples/phantom/NAME.recipe.json (run once, what the demo commits as
-// version 1). phantomSources() serves a phantom's RGB as "rgb" and its CT as "ct".
+// A RecipeResolver for tests that run recipes in memory: sources by name (a recipe that pins a
+// hash must pin the volume's), and entries NAME@1 as the whole run of
+// examples/phantom/NAME.recipe.json (run once, what the demo commits as version 1).
+// phantomSources() serves a phantom's RGB as "rgb" and its CT as "ct". Sources may be read from
+// several threads once added; entries are run on first use, so run them before sharing.
 #pragma once
 
 #include <filesystem>
@@ -8,6 +10,7 @@
 #include <string>
 
 #include "atlas/core/error.h"
+#include "atlas/core/hash.h"
 #include "ingest/phantom.h"
 #include "segment/recipe.h"
 #include "segment/recipe_runner.h"
@@ -16,10 +19,16 @@ namespace cryoatlas::test {
 
 class Sources : public segment::RecipeResolver {
 public:
-    void add(const std::string& name, AnyVolume v) { mVolumes[name] = std::move(v); }
+    void add(const std::string& name, AnyVolume v) {
+        mHashes[name] = hashVolume(v);
+        mVolumes[name] = std::move(v);
+    }
     const AnyVolume& source(const segment::SourceRef& ref) override {
         const auto it = mVolumes.find(ref.name);
         if (it == mVolumes.end()) throw NotFoundError("no source " + ref.name);
+        const std::string& hash = mHashes.at(ref.name);
+        if (!ref.hash.empty() && ref.hash != hash)
+            throw InputError("source " + ref.name + ": its hash differs from the recipe's: " + hash);
         return it->second;
     }
     Mask entryMask(const segment::EntryRef& ref) override {
@@ -36,6 +45,7 @@ public:
 
 private:
     std::map<std::string, AnyVolume> mVolumes;
+    std::map<std::string, std::string> mHashes;
     std::map<std::string, Mask> mEntries;
 };
 
