@@ -73,6 +73,11 @@ std::vector<Aov> parseAovs(const std::string& list) {
     return out;
 }
 
+glm::dvec3 decodeSrgb(const glm::dvec3& c) {
+    return {srgbToLinear(std::clamp(c.r, 0.0, 1.0)), srgbToLinear(std::clamp(c.g, 0.0, 1.0)),
+            srgbToLinear(std::clamp(c.b, 0.0, 1.0))};
+}
+
 double srgbToLinear(double v) {
     v = unitClamp(v);
     return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);

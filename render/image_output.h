@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <glm/glm.hpp>
+
 #include "render/ray_caster.h"
 
 namespace cryoatlas::render {
@@ -20,6 +22,8 @@ std::vector<Aov> parseAovs(const std::string& list);
 /// sRGB transfer functions (IEC 61966-2-1), per channel, for values in [0, 1].
 double srgbToLinear(double v);
 double linearToSrgb(double v);
+/// An sRGB colour, each channel clamped to [0, 1] and decoded to linear light.
+glm::dvec3 decodeSrgb(const glm::dvec3& srgb);
 /// 8-bit sRGB pixels of the beauty image (rounded to nearest), 3 per pixel.
 std::vector<uint8_t> toSrgb8(const RenderImage& image);
 

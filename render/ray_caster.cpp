@@ -12,6 +12,7 @@
 
 #include "atlas/core/error.h"
 #include "render/image_output.h"
+#include "render/ray_hits.h"
 #include "render/shading.h"
 
 namespace cryoatlas::render {
@@ -40,14 +41,6 @@ struct EntryRay {
     int entryAxis = -1;      ///< the index axis whose slab face the ray entered through
 };
 
-struct Hit {
-    double t = kInf;
-    const RenderEntry* entry = nullptr;
-    bool cutFace = false;
-    glm::dvec3 normal{0.0};  ///< world, unit, facing the viewer
-    glm::dvec3 colour{0.0};  ///< linear, shaded (cut faces: raw)
-};
-
 struct Context {
     const Scene& scene;
     const std::vector<RenderEntry>& entries;
@@ -56,12 +49,8 @@ struct Context {
     /// rays that miss it skip all per-entry work.
     glm::dvec3 reachMin{0.0}, reachMax{0.0};
     std::vector<double> textureDepthMm;  ///< per entry: its texture field's smallest spacing
+    ZPart part;            ///< the part of z whose samples this trace takes (ray_hits.h)
 };
-
-glm::dvec3 decodeSrgb(const glm::dvec3& c) {
-    return {srgbToLinear(std::clamp(c.r, 0.0, 1.0)), srgbToLinear(std::clamp(c.g, 0.0, 1.0)),
-            srgbToLinear(std::clamp(c.b, 0.0, 1.0))};
-}
 
 double nudgeFor(double t, double len) {
     return std::max(1e-7 / len, 4.0 * std::numeric_limits<double>::epsilon() * std::abs(t));
@@ -117,14 +106,15 @@ bool slab(EntryRay& er, const glm::dvec3& lo, const glm::dvec3& hi, double t0, d
     return true;
 }
 
-/// Visits the cells of size 8 along the entry's ray between tStart and tEnd, offset so that
+/// Visits the cells of size 8 along the entry's ray between tBegin and tEnd, offset so that
 /// cell c covers [8 c - shift, 8 c + 8 - shift) of index space: visit(cell, tIn, tOut, axis)
 /// returns false to stop. Each cell is recomputed from the ray (no accumulated drift), so rays
 /// through edges and corners and rays parallel to an axis need no special cases.
 template <typename Visit>
-void walkBricks(const EntryRay& er, double tEnd, double shift, int64_t maxCells, Visit&& visit) {
-    double t = er.tStart;
-    int axisIn = er.entryAxis;
+void walkBricks(const EntryRay& er, double tBegin, double tEnd, double shift, int64_t maxCells,
+                Visit&& visit) {
+    double t = tBegin;
+    int axisIn = tBegin == er.tStart ? er.entryAxis : -1;
     for (int64_t guard = 0; t < tEnd && guard < maxCells; ++guard) {
         const double nudge = nudgeFor(t, er.len);
         const glm::dvec3 p = er.o + (t + nudge) * er.d + shift;
@@ -300,47 +290,81 @@ double refine(const Context& ctx, const EntryRay& er, double ta, double tb, doub
         ++n.byMask;
         t = tm;
     }
-    return std::clamp(t, tMin, std::max(tMin, tMax));
+    // Never more than 2 voxels outside the bracket (the searches above stay inside that), so
+    // that a hit's distance bounds its sample's (traceHits skips work on that bound).
+    const double w = 1.0 / er.len;
+    const double lo = std::max(tMin, ta - 2.0 * w), hi = std::max(lo, std::min(tMax, tb + 2.0 * w));
+    return std::clamp(t, lo, hi);
 }
 
-/// First bracket of the interpolated mask along the entry's ray, refined; or the cut face when
-/// the ray starts inside.
-std::optional<std::pair<double, bool>> marchRefined(const Context& ctx, const EntryRay& er,
-                                                    double tLimit, Counters& n) {
+/// Samples [kFirst, kEnd) of an entry's march: sample k is at tStart + k h, whichever part of z
+/// takes it.
+struct SampleRange {
+    int64_t first = 0;
+    int64_t end = std::numeric_limits<int64_t>::max();
+};
+
+/// The first sample index at or after t along the entry's march (0 before its start): the same
+/// double t gives the same index on both sides of a part boundary.
+int64_t sampleAt(const EntryRay& er, double h, double t) {
+    if (!(t > er.tStart)) return 0;
+    const double k = std::ceil((t - er.tStart) / h);
+    return k < 9.0e18 ? int64_t(k) : std::numeric_limits<int64_t>::max();
+}
+
+/// First bracket of the interpolated mask along the entry's ray within `samples` (and up to
+/// tLimit), refined; or the cut face when the ray starts inside. Every sample index is taken in
+/// turn, whatever brick it falls in (only the empty space of the dual bricks is skipped, where the
+/// interpolated mask is 0), so the samples are the same however the march is cut into parts. A
+/// part that starts after sample 0 takes the sample before it as outside: were it inside, an
+/// earlier part would hold this entry's hit.
+std::optional<Hit> marchRefined(const Context& ctx, const EntryRay& er, double tLimit,
+                                const SampleRange& samples, Counters& n) {
     const EntryGrid& g = *er.entry->mask;
     const double h = 1.0 / (ctx.scene.quality.stepsPerVoxel * er.len);
     const double tEnd = std::min(er.tEnd, tLimit);
-    bool havePrev = false;
-    double tPrev = 0.0;
-    std::optional<std::pair<double, bool>> result;
-    walkBricks(er, tEnd, 0.0, maxCellsOf(g), [&](const int64_t* c, double tIn, double tOut, int) {
-        int64_t k = int64_t(std::ceil((tIn - er.tStart) / h));
+    const auto at = [&](int64_t k) { return er.tStart + double(k) * h; };
+    int64_t k = samples.first;
+    bool havePrev = k > 0;
+    double tPrev = havePrev ? at(k - 1) : 0.0;
+    if (k >= samples.end || at(k) > tEnd) return std::nullopt;
+    // Half a sample before the first: the walk's first brick then holds it.
+    const double tBegin = k > 0 ? std::max(er.tStart, at(k) - 0.5 * h) : er.tStart;
+    std::optional<Hit> result;
+    walkBricks(er, tBegin, tEnd, 0.0, maxCellsOf(g), [&](const int64_t* c, double, double tOut, int) {
         if (!g.dualOccupied(c[0], c[1], c[2])) {
-            const int64_t kLast = int64_t(std::ceil((tOut - er.tStart) / h)) - 1;
-            if (kLast >= k) {
+            int64_t kOut = std::max(k, int64_t(std::ceil((tOut - er.tStart) / h)) - 1);
+            while (at(kOut) < tOut) ++kOut;
+            if (kOut > k) {
+                k = std::min(kOut, samples.end);
                 havePrev = true;
-                tPrev = er.tStart + double(kLast) * h;
+                tPrev = at(k - 1);
             }
-            return true;
+            return k < samples.end;
         }
         ++n.bricks;
-        for (;; ++k) {
-            const double t = er.tStart + double(k) * h;
-            if (t >= tOut || t > tEnd) break;
+        for (; k < samples.end; ++k) {
+            const double t = at(k);
+            if (t >= tOut) return true;
+            if (t > tEnd) return false;
             ++n.samples;
             if (g.interpolated(er.o + t * er.d) >= 0.5) {
+                Hit hit;
+                hit.sample = k;
                 if (!havePrev) {
                     // Inside at the first sample: at the ray's start this is a cut face.
-                    result = {t, er.startsAtRayStart};
+                    hit.t = t;
+                    hit.cutFace = er.startsAtRayStart;
                 } else {
-                    result = {refine(ctx, er, tPrev, t, er.tStart, tEnd, n), false};
+                    hit.t = refine(ctx, er, tPrev, t, er.tStart, er.tEnd, n);
                 }
+                result = hit;
                 return false;
             }
             havePrev = true;
             tPrev = t;
         }
-        return true;
+        return false;
     });
     return result;
 }
@@ -352,7 +376,7 @@ std::optional<std::pair<double, int>> marchBlocky(const EntryRay& er, double tLi
     const EntryGrid& g = *er.entry->mask;
     const double tEnd = std::min(er.tEnd, tLimit);
     std::optional<std::pair<double, int>> result;
-    walkBricks(er, tEnd, 0.5, maxCellsOf(g), [&](const int64_t* c, double tIn, double tOut, int axisIn) {
+    walkBricks(er, er.tStart, tEnd, 0.5, maxCellsOf(g), [&](const int64_t* c, double tIn, double tOut, int axisIn) {
         if (!g.brickOccupied(c[0], c[1], c[2])) return true;
         ++n.bricks;
         // Voxel v covers [v - 0.5, v + 0.5) of index space.
@@ -468,8 +492,15 @@ struct Scratch {
     std::vector<Hit> hits;
 };
 
-/// Every entry's first hit along the ray into scratch.hits (each only up to the nearest opaque
-/// hit so far), nearest first.
+/// The ray's hits into scratch.hits (ray_hits.h): for the whole ray the visible hits, nearest
+/// first; for a part of z every hit found in the part (unordered), for deep_image.h to merge.
+/// Entries are marched nearest first, each only as far as a hit could still be in front of the
+/// nearest opaque hit so far (tOpaque). A hit lies within 2 voxels of its sample's bracket
+/// (refine), so a march can stop 1 step and 2 voxels past tOpaque. In a part of z, an opaque
+/// hit may not be its entry's first along the whole ray (an earlier part may hold a sample
+/// inside it), but the first lies at most 1 step and 4 voxels further (it comes from an earlier
+/// sample), so the part's tOpaque is that far behind the hit; and a part keeps every hit it
+/// finds, since only the merge knows which is each entry's first.
 const std::vector<Hit>& traceHits(const Context& ctx, const Ray& ray, Counters& n, Scratch& scratch) {
     std::vector<Hit>& hits = scratch.hits;
     hits.clear();
@@ -478,6 +509,18 @@ const std::vector<Hit>& traceHits(const Context& ctx, const Ray& ray, Counters& 
     if (!clipToCuts(ctx.scene.cuts, ray, t0, t1, cutNormal)) return hits;
     if (!meetsBox(ray, ctx.reachMin, ctx.reachMax, t0, t1)) return hits;
     const bool blocky = ctx.scene.quality.blocky;
+    // The part's samples lie between the t where the ray crosses its planes.
+    const bool partial = !ctx.part.whole();
+    double tPartIn = -kInf, tPartOut = kInf;
+    if (partial) {
+        if (ray.dir.z == 0.0) {
+            if (!(ray.origin.z >= ctx.part.zLo && ray.origin.z < ctx.part.zHi)) return hits;
+        } else {
+            tPartIn = (ctx.part.zLo - ray.origin.z) / ray.dir.z;
+            tPartOut = (ctx.part.zHi - ray.origin.z) / ray.dir.z;
+            if (tPartIn > tPartOut) std::swap(tPartIn, tPartOut);
+        }
+    }
 
     std::vector<std::pair<EntryRay, size_t>>& rays = scratch.rays;
     rays.clear();
@@ -511,6 +554,7 @@ const std::vector<Hit>& traceHits(const Context& ctx, const Ray& ray, Counters& 
         Hit hit;
         hit.entry = &e;
         glm::dvec3 blockyNormal(0.0);
+        double opaqueSlack = 0.0;
         bool found = false;
         if (blocky) {
             bool cut = false;
@@ -524,12 +568,18 @@ const std::vector<Hit>& traceHits(const Context& ctx, const Ray& ray, Counters& 
                     blockyNormal = glm::transpose(ctx.indexFromWorld[index]) * axisNormal;
                 }
             }
-        } else if (auto r = marchRefined(ctx, er, tOpaque, n)) {
-            found = true;
-            hit.t = r->first;
-            hit.cutFace = r->second;
+        } else {
+            const double w = 1.0 / er.len, h = w / ctx.scene.quality.stepsPerVoxel;
+            SampleRange samples;
+            if (partial) samples = {sampleAt(er, h, tPartIn), sampleAt(er, h, tPartOut)};
+            if (auto r = marchRefined(ctx, er, tOpaque + 1.01 * (h + 2.0 * w), samples, n)) {
+                found = true;
+                hit = *r;
+                hit.entry = &e;
+            }
+            opaqueSlack = partial ? 1.01 * (h + 4.0 * w) : 0.0;
         }
-        if (!found || hit.t > tOpaque) continue;
+        if (!found || (!partial && hit.t > tOpaque)) continue;
         ++n.hits;
         const glm::dvec3 x = ray.origin + hit.t * ray.dir;
         if (hit.cutFace) {
@@ -550,17 +600,9 @@ const std::vector<Hit>& traceHits(const Context& ctx, const Ray& ray, Counters& 
             hit.colour = shadePhong(ctx.scene.light, albedo, hit.normal, ray.dir, hit.t);
         }
         hits.push_back(hit);
-        if (e.style.opacity >= 1.0) tOpaque = std::min(tOpaque, hit.t);
+        if (e.style.opacity >= 1.0) tOpaque = std::min(tOpaque, hit.t + opaqueSlack);
     }
-    std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) {
-        return a.t < b.t || (a.t == b.t && a.entry->id < b.entry->id);
-    });
-    // Drop what an opaque hit hides.
-    for (size_t i = 0; i < hits.size(); ++i)
-        if (hits[i].entry->style.opacity >= 1.0) {
-            hits.resize(i + 1);
-            break;
-        }
+    if (!partial) keepVisible(hits);
     return hits;
 }
 
@@ -580,7 +622,7 @@ Context makeContext(const Scene& scene, const std::vector<RenderEntry>& entries)
     if (!(scene.light.attenuationMm >= 0.0) || !std::isfinite(scene.light.attenuationMm))
         throw InputError("light.attenuation_mm must be a finite number of mm, 0 or more (0: no "
                          "fall-off)");
-    Context ctx{scene, entries, {}, glm::dvec3(0.0), glm::dvec3(0.0), {}};
+    Context ctx{scene, entries, {}, glm::dvec3(0.0), glm::dvec3(0.0), {}, {}};
     for (const RenderEntry& e : entries) {
         if (!e.mask) throw UsageError("entry '" + e.name + "' has no mask");
         if (e.surface == SurfaceSource::Ellipsoids && (e.ellipsoids.empty() || !e.surfaceField))
@@ -633,6 +675,48 @@ Dims2 passSize(RenderPass pass, int width, int height) {
     return {(width + kCoarseStride - 1) / kCoarseStride, (height + kCoarseStride - 1) / kCoarseStride};
 }
 
+namespace {
+
+RenderStats statsOf(const std::vector<Counters>& rowCounters, int64_t rays) {
+    Counters total;
+    for (const Counters& c : rowCounters) total.add(c);
+    RenderStats stats;
+    stats.rays = rays;
+    stats.samples = total.samples;
+    stats.bricksVisited = total.bricks;
+    stats.voxelsVisited = total.voxels;
+    stats.hits = total.hits;
+    stats.cutFaceHits = total.cutFaces;
+    stats.refinedByColour = total.byColour;
+    stats.refinedByThreshold = total.byThreshold;
+    stats.refinedByMask = total.byMask;
+    return stats;
+}
+
+int raysPerSide(const Scene& scene) {
+    return int(std::lround(std::sqrt(double(scene.quality.raysPerPixel))));
+}
+
+/// Ray (sx, sy) of pixel (x, y): stratified over the pixel.
+Ray pixelRay(const Camera& camera, int x, int y, int sx, int sy, int side) {
+    return camera.ray(x + (sx + 0.5) / side, y + (sy + 0.5) / side);
+}
+
+}  // namespace
+
+RenderImage blankImage(int width, int height) {
+    RenderImage img;
+    img.width = width;
+    img.height = height;
+    const size_t pixels = size_t(width) * size_t(height);
+    img.rgb.assign(pixels * 3, 0.0f);
+    img.depth.assign(pixels, 0.0f);
+    img.id.assign(pixels, 0u);
+    img.normal.assign(pixels * 3, 0.0f);
+    img.cutFace.assign(pixels, 0u);
+    return img;
+}
+
 RenderResult renderScene(const Scene& scene, const std::vector<RenderEntry>& entries, bool threaded,
                          const Progress* progress, RenderPass pass, const RenderImage* coarse) {
     using Clock = std::chrono::steady_clock;
@@ -645,69 +729,13 @@ RenderResult renderScene(const Scene& scene, const std::vector<RenderEntry>& ent
         throw UsageError("the rest pass of a frame needs the coarse pass of the same frame");
     const Camera camera(scene.camera, entriesBounds(entries), w, h);
     const Dims2 size = passSize(pass, w, h);
-    RenderImage img;
-    img.width = size.width;
-    img.height = size.height;
-    const size_t pixels = size_t(size.width) * size.height;
-    img.rgb.assign(pixels * 3, 0.0f);
-    img.depth.assign(pixels, 0.0f);
-    img.id.assign(pixels, 0u);
-    img.normal.assign(pixels * 3, 0.0f);
-    img.cutFace.assign(pixels, 0u);
-    const int side = int(std::lround(std::sqrt(double(scene.quality.raysPerPixel))));
+    RenderImage img = blankImage(size.width, size.height);
+    const int side = raysPerSide(scene);
     const glm::dvec3 background = decodeSrgb(scene.image.background);
     std::vector<Counters> rowCounters(static_cast<size_t>(size.height));
     std::vector<int64_t> rowPixels(static_cast<size_t>(size.height), 0);
     const auto prepared = Clock::now();
 
-    // Pixel (x, y) of the frame into pixel p of img: a pure function of the scene.
-    const auto tracePixel = [&](int x, int y, size_t p, Counters& n, Scratch& scratch,
-                                std::vector<Hit>& fronts) {
-        glm::dvec3 sum(0.0);
-        fronts.clear();
-        for (int sy = 0; sy < side; ++sy)
-            for (int sx = 0; sx < side; ++sx) {
-                const Ray ray = camera.ray(x + (sx + 0.5) / side, y + (sy + 0.5) / side);
-                const std::vector<Hit>& hits = traceHits(ctx, ray, n, scratch);
-                glm::dvec3 c(0.0);
-                double transmitted = 1.0;
-                for (const Hit& hit : hits) {
-                    const double a = hit.entry->style.opacity;
-                    c += transmitted * a * hit.colour;
-                    transmitted *= 1.0 - a;
-                }
-                sum += c + transmitted * background;
-                if (!hits.empty()) fronts.push_back(hits.front());
-            }
-        const glm::dvec3 colour = sum / double(side * side);
-        for (int c = 0; c < 3; ++c) img.rgb[3 * p + c] = float(std::clamp(colour[c], 0.0, 1.0));
-        if (fronts.empty()) return;
-        // AOVs: the entry most rays of the pixel hit first (ties: lower id).
-        int bestId = 0, bestCount = 0;
-        for (const Hit& f : fronts) {
-            int count = 0;
-            for (const Hit& g : fronts) count += g.entry->id == f.entry->id;
-            if (count > bestCount || (count == bestCount && f.entry->id < bestId)) {
-                bestCount = count;
-                bestId = f.entry->id;
-            }
-        }
-        double depth = 0.0;
-        glm::dvec3 normal(0.0);
-        int cuts = 0;
-        for (const Hit& f : fronts)
-            if (f.entry->id == bestId) {
-                depth += f.t;
-                normal += f.normal;
-                cuts += f.cutFace;
-            }
-        img.id[p] = uint32_t(bestId);
-        img.depth[p] = float(depth / bestCount);
-        const double len = glm::length(normal);
-        if (len > 0.0)
-            for (int c = 0; c < 3; ++c) img.normal[3 * p + c] = float(normal[c] / len);
-        img.cutFace[p] = uint8_t(2 * cuts > bestCount);
-    };
     // The rest pass takes the coarse pass's pixels as they are: they are the same pure function.
     const auto copyCoarsePixel = [&](size_t from, size_t p) {
         for (int c = 0; c < 3; ++c) {
@@ -719,8 +747,8 @@ RenderResult renderScene(const Scene& scene, const std::vector<RenderEntry>& ent
         img.cutFace[p] = coarse->cutFace[from];
     };
 
-    const auto renderRows = [&](int y0, int y1) {
-        std::vector<Hit> fronts;
+    forRows(size.height, threaded, [&](int y0, int y1) {
+        PixelComposite pixel;
         Scratch scratch;
         for (int row = y0; row < y1; ++row) {
             Counters& n = rowCounters[size_t(row)];
@@ -735,34 +763,61 @@ RenderResult renderScene(const Scene& scene, const std::vector<RenderEntry>& ent
                     copyCoarsePixel(size_t(y / kCoarseStride) * coarseSize.width + x / kCoarseStride, p);
                     continue;
                 }
-                tracePixel(x, y, p, n, scratch, fronts);
+                // Pixel (x, y) of the frame into pixel p of img: a pure function of the scene.
+                pixel.clear();
+                for (int sy = 0; sy < side; ++sy)
+                    for (int sx = 0; sx < side; ++sx)
+                        pixel.addRay(traceHits(ctx, pixelRay(camera, x, y, sx, sy, side), n, scratch),
+                                     background);
+                pixel.write(img, p);
                 ++rowPixels[size_t(row)];
             }
         }
-    };
-    if (threaded)
-        tbb::parallel_for(tbb::blocked_range<int>(0, size.height, 4),
-                          [&](const tbb::blocked_range<int>& r) { renderRows(r.begin(), r.end()); });
-    else
-        renderRows(0, size.height);
+    });
 
-    Counters total;
-    for (const Counters& c : rowCounters) total.add(c);
-    RenderStats stats;
     int64_t traced = 0;
     for (int64_t n : rowPixels) traced += n;
-    stats.rays = traced * side * side;
-    stats.samples = total.samples;
-    stats.bricksVisited = total.bricks;
-    stats.voxelsVisited = total.voxels;
-    stats.hits = total.hits;
-    stats.cutFaceHits = total.cutFaces;
-    stats.refinedByColour = total.byColour;
-    stats.refinedByThreshold = total.byThreshold;
-    stats.refinedByMask = total.byMask;
+    RenderStats stats = statsOf(rowCounters, traced * side * side);
     stats.prepareSeconds = std::chrono::duration<double>(prepared - start).count();
     stats.traceSeconds = std::chrono::duration<double>(Clock::now() - prepared).count();
     return RenderResult{std::move(img), stats, camera};
+}
+
+RenderStats traceFrameHits(const Scene& scene, const std::vector<RenderEntry>& entries,
+                           const ZPart& part, bool threaded, const Progress* progress,
+                           const RayHitsSink& sink) {
+    using Clock = std::chrono::steady_clock;
+    const auto start = Clock::now();
+    Context ctx = makeContext(scene, entries);
+    if (!(part.zLo < part.zHi) || std::isnan(part.zLo) || std::isnan(part.zHi))
+        throw UsageError("a part of z needs zLo < zHi");
+    if (!part.whole() && scene.quality.blocky)
+        throw InputError("quality.blocky: voxel faces are rendered by one process (cryoatlas "
+                         "render), not by parts of z");
+    ctx.part = part;
+    const int w = scene.image.width, h = scene.image.height;
+    const Camera camera(scene.camera, entriesBounds(entries), w, h);
+    const int side = raysPerSide(scene);
+    std::vector<Counters> rowCounters(static_cast<size_t>(h));
+    const auto prepared = Clock::now();
+    forRows(h, threaded, [&](int y0, int y1) {
+        Scratch scratch;
+        for (int y = y0; y < y1; ++y) {
+            Counters& n = rowCounters[size_t(y)];
+            for (int x = 0; x < w; ++x) {
+                if (progress && x % 16 == 0) progress->checkCancelled();
+                const size_t first = (size_t(y) * size_t(w) + size_t(x)) * size_t(side * side);
+                for (int sy = 0; sy < side; ++sy)
+                    for (int sx = 0; sx < side; ++sx)
+                        sink(first + size_t(sy * side + sx),
+                             traceHits(ctx, pixelRay(camera, x, y, sx, sy, side), n, scratch));
+            }
+        }
+    });
+    RenderStats stats = statsOf(rowCounters, int64_t(w) * h * side * side);
+    stats.prepareSeconds = std::chrono::duration<double>(prepared - start).count();
+    stats.traceSeconds = std::chrono::duration<double>(Clock::now() - prepared).count();
+    return stats;
 }
 
 }  // namespace cryoatlas::render

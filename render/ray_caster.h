@@ -18,8 +18,10 @@
 // Blocky mode instead walks voxels exactly (Amanatides-Woo) and stops at the first set voxel's
 // face: the baseline without sub-voxel location.
 // A ray that starts (at the camera or at a cut) inside an entry shows that entry's raw colours,
-// unshaded: a cut face. Entries are traversed nearest first, each only up to the nearest opaque
-// hit so far; semi-transparent hits composite front to back. Normals are the normalised sum of
+// unshaded: a cut face. Each entry's hit depends on that entry and the ray alone (ray_hits.h);
+// entries are traversed nearest first, each only as far as its hit could still lie in front of
+// the nearest opaque hit so far; semi-transparent hits composite front to back. A frame can also
+// be traced in parts of z by several processes and composited to the same bytes (deep_image.h). Normals are the normalised sum of
 // the R, G and B gradients (each oriented like the mask's gradient, so that they add up instead
 // of cancelling), or the scalar or mask gradient, in world mm, facing the viewer; shading is
 // Phong in linear light on the sRGB-decoded colour, the texture taken one voxel inside the
