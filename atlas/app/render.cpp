@@ -3,9 +3,11 @@
 #include <map>
 
 #include "atlas/app/selection.h"
+#include "atlas/core/byte_pack.h"
 #include "atlas/core/error.h"
 #include "atlas/core/log.h"
 #include "atlas/core/stopwatch.h"
+#include "render/render_across.h"
 #include "render/render_entry.h"
 #include "segment/recipe.h"
 
@@ -60,79 +62,117 @@ nlohmann::json vec(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
 
 SceneRender renderAtlasScene(const store::Atlas& atlas, const render::Scene& scene,
                              const Execution& exec, SourceViews* sharedViews,
-                             EntryViews* sharedEntries, const FramePass& pass) {
+                             EntryViews* sharedEntries, const FramePass& pass, Ranks* ranks) {
+    const bool byProcesses = ranks && ranks->size() > 1;
+    if (byProcesses && pass.pass != render::RenderPass::Whole)
+        throw UsageError("a progressive pass is rendered by one process");
     return exec.run([&] {
         const Stopwatch start;
         SceneRender out;
         out.scene = scene;
-
-        // open: selectors -> versions, and the atlas's grid bytes for the ratio.
-        const std::vector<Chosen> chosen = resolveSelectors(atlas, scene);
-        for (const auto& head : atlas.query(store::EntryQuery{}))
-            if (head.kind == store::VersionKind::Mask) {
-                std::error_code ec;
-                const auto n = fs::file_size(atlas.blobs().pathOf(head.blob), ec);
-                out.atlasGridBytes += ec ? 0 : int64_t(n);
-            }
-        out.openSeconds = start.seconds();
-        exec.checkCancelled();
-
-        // grids: only the selected versions' blobs (kept from an earlier render when the
-        // caller keeps entry views).
-        const Stopwatch tGrids;
+        out.processes = byProcesses ? ranks->size() : 1;
         std::optional<SourceViews> ownViews;
-        SourceViews& sources = sharedViews ? *sharedViews : ownViews.emplace(atlas);
         std::optional<EntryViews> ownEntries;
-        EntryViews& entryViews = sharedEntries ? *sharedEntries : ownEntries.emplace();
         std::vector<std::shared_ptr<const EntryView>> views;
-        for (const auto& c : chosen) {
-            bool built = false;
-            views.push_back(entryViews.view(atlas, c.version, sources.record(c.version.source), &built));
-            RenderedEntry e;
-            e.gridBlobBytes = views.back()->blobBytes;
-            out.entries.push_back(e);
-            if (built) out.gridBytesRead += views.back()->blobBytes;
-        }
-        out.loadGridsSeconds = tGrids.seconds();
-        exec.checkCancelled();
-
-        // prepare: sources, styles.
-        const Stopwatch tPrepare;
         std::vector<render::RenderEntry> entries;
-        for (size_t i = 0; i < chosen.size(); ++i) {
-            const store::VersionRecord& v = chosen[i].version;
-            render::RenderEntry e;
-            e.id = int(i + 1);
-            e.name = v.entry;
-            e.version = v.version;
-            e.mask = views[i]->grid;
-            e.style = chosen[i].style;
-            e.ellipsoids = views[i]->ellipsoids;
-            e.thresholdLo = views[i]->thresholdLo;
-            e.thresholdHi = views[i]->thresholdHi;
-            e.surfaceField = sources.field(v.source);
-            std::string texture;
-            if (e.surfaceField->isColour() && e.style.textureSource.empty())
-                texture = v.source;
-            else
-                texture = sources.textureSourceName(e.style.textureSource);
-            if (!texture.empty()) e.textureField = sources.field(texture);
-            render::resolveSources(e);
-            RenderedEntry& r = out.entries[i];
-            r.name = e.name;
-            r.version = e.version;
-            r.id = e.id;
-            r.source = v.source;
-            r.surface = render::surfaceSourceName(e.surface);
-            r.normal = render::normalSourceName(e.normal);
-            r.style = e.style;
-            r.textureSource = texture;
-            r.textured = e.style.texture && e.textureField != nullptr;
-            r.ellipsoids = e.ellipsoids.size();
-            r.gridLeaves = e.mask->leafCount();
-            entries.push_back(std::move(e));
+        std::vector<Chosen> chosen;
+        // Every process opens the same entries; one that fails says so to all (agree).
+        std::exception_ptr failure;
+        try {
+            // open: selectors -> versions, and the atlas's grid bytes for the ratio.
+            chosen = resolveSelectors(atlas, scene);
+            for (const auto& head : atlas.query(store::EntryQuery{}))
+                if (head.kind == store::VersionKind::Mask) {
+                    std::error_code ec;
+                    const auto n = fs::file_size(atlas.blobs().pathOf(head.blob), ec);
+                    out.atlasGridBytes += ec ? 0 : int64_t(n);
+                }
+            out.openSeconds = start.seconds();
+            exec.checkCancelled();
+
+            // grids: only the selected versions' blobs (kept from an earlier render when the
+            // caller keeps entry views).
+            const Stopwatch tGrids;
+            SourceViews& sources = sharedViews ? *sharedViews : ownViews.emplace(atlas);
+            EntryViews& entryViews = sharedEntries ? *sharedEntries : ownEntries.emplace();
+            for (const auto& c : chosen) {
+                bool built = false;
+                views.push_back(entryViews.view(atlas, c.version, sources.record(c.version.source), &built));
+                RenderedEntry e;
+                e.gridBlobBytes = views.back()->blobBytes;
+                out.entries.push_back(e);
+                if (built) out.gridBytesRead += views.back()->blobBytes;
+            }
+            out.loadGridsSeconds = tGrids.seconds();
+            exec.checkCancelled();
+
+            // prepare: sources, styles.
+            const Stopwatch tPrepare;
+            for (size_t i = 0; i < chosen.size(); ++i) {
+                const store::VersionRecord& v = chosen[i].version;
+                render::RenderEntry e;
+                e.id = int(i + 1);
+                e.name = v.entry;
+                e.version = v.version;
+                e.mask = views[i]->grid;
+                e.style = chosen[i].style;
+                e.ellipsoids = views[i]->ellipsoids;
+                e.thresholdLo = views[i]->thresholdLo;
+                e.thresholdHi = views[i]->thresholdHi;
+                e.surfaceField = sources.field(v.source);
+                std::string texture;
+                if (e.surfaceField->isColour() && e.style.textureSource.empty())
+                    texture = v.source;
+                else
+                    texture = sources.textureSourceName(e.style.textureSource);
+                if (!texture.empty()) e.textureField = sources.field(texture);
+                render::resolveSources(e);
+                RenderedEntry& r = out.entries[i];
+                r.name = e.name;
+                r.version = e.version;
+                r.id = e.id;
+                r.source = v.source;
+                r.surface = render::surfaceSourceName(e.surface);
+                r.normal = render::normalSourceName(e.normal);
+                r.style = e.style;
+                r.textureSource = texture;
+                r.textured = e.style.texture && e.textureField != nullptr;
+                r.ellipsoids = e.ellipsoids.size();
+                r.gridLeaves = e.mask->leafCount();
+                entries.push_back(std::move(e));
+            }
+            out.prepareSeconds = tPrepare.seconds();
+        } catch (...) {
+            if (!byProcesses) throw;
+            failure = std::current_exception();
         }
-        out.prepareSeconds = tPrepare.seconds();
+        if (byProcesses) agree(*ranks, "", failure);
+        SourceViews& sources = sharedViews ? *sharedViews : *ownViews;
+
+        if (byProcesses) {
+            // Each process traces its part of z; rank 0 composites the frame and reports the
+            // source bytes that all of them touched.
+            if (auto frame = render::renderAcross(scene, entries, *ranks, true, &exec.progress()))
+                out.frame.emplace(std::move(*frame));
+            BytePacker touched;
+            for (const auto& s : sources.opened()) {
+                touched.put(s.field->bytesTouched());
+                touched.put(s.field->bricksTouched());
+            }
+            const std::vector<std::string> all = agree(*ranks, touched.take());
+            if (!out.frame) return out;
+            out.prepareSeconds += out.frame->stats.prepareSeconds;
+            for (const auto& s : sources.opened())
+                out.sources.push_back({s.name, s.record.voxelType, s.record.dims, s.field->bytes(), 0, 0, s.mapped});
+            for (const std::string& bytes : all) {
+                ByteUnpacker in(bytes);
+                for (RenderedSource& s : out.sources) {
+                    s.bytesTouched += in.get<int64_t>();
+                    s.bricksTouched += in.get<int64_t>();
+                }
+            }
+            return out;
+        }
 
         // A progressive frame is the scene as rendered and the versions it resolved to.
         std::string frameKey;
@@ -206,6 +246,7 @@ nlohmann::json toJson(const SceneRender& r, const std::vector<std::string>& file
               {"stepsPerVoxel", scene.quality.stepsPerVoxel},
               {"refine", scene.quality.refine},
               {"blocky", scene.quality.blocky}}},
+            {"processes", r.processes},
             {"pass", r.pass == render::RenderPass::Coarse ? "coarse"
                      : r.pass == render::RenderPass::Rest ? "rest" : "whole"},
             {"rays", st.rays},

@@ -24,6 +24,7 @@
 #include "atlas/app/execution.h"
 #include "atlas/app/entry_views.h"
 #include "atlas/app/source_views.h"
+#include "atlas/core/ranks.h"
 #include "render/image_output.h"
 #include "render/ray_caster.h"
 #include "render/scene.h"
@@ -72,6 +73,7 @@ struct SceneRender {
     std::vector<RenderedEntry> entries;
     std::vector<RenderedSource> sources;
     int64_t gridBytesRead = 0, atlasGridBytes = 0;
+    int processes = 1;  ///< that traced the frame (render_across.h); their sources' bytes add up
     double openSeconds = 0, loadGridsSeconds = 0, prepareSeconds = 0;
 };
 
@@ -83,11 +85,15 @@ nlohmann::json toJson(const SceneRender& r, const std::vector<std::string>& file
 /// sources mapped across calls (a server's); without, the call maps its own; `entries`
 /// (optional) keeps the versions' grids and boundaries the same way (gridBytesRead then counts
 /// only what this call read); `pass` renders one pass of a progressive frame. exec's progress
-/// can cancel the frame between rows (CancelledError). Throws NotFoundError (unknown entry,
+/// can cancel the frame between rows (CancelledError). With `ranks` of several processes, the
+/// call is collective: each traces a part of z (render/render_across.h), and only rank 0's
+/// result has the frame (the others' `frame` is empty); any process's failure is thrown on all.
+/// Throws NotFoundError (unknown entry,
 /// version or source), InputError (a group or deleted entry, nothing to render, a recipe or
 /// scene value that cannot be rendered), VerificationError (a missing or damaged blob).
 SceneRender renderAtlasScene(const store::Atlas& atlas, const render::Scene& scene,
                              const Execution& exec, SourceViews* views = nullptr,
-                             EntryViews* entries = nullptr, const FramePass& pass = {});
+                             EntryViews* entries = nullptr, const FramePass& pass = {},
+                             Ranks* ranks = nullptr);
 
 }  // namespace cryoatlas::app

@@ -2,7 +2,10 @@
 // one machine (docs/scale.md). `mpirun -np N cryoatlas-mpi commit ATLAS --recipe R --name NAME
 // [--slabs S]` runs the recipe by slabs of S slices (64 by default), z cut into one part per
 // process; rank 0 writes the blob and alone appends the version, the same version that
-// `cryoatlas commit` records. Every process must see the atlas's directory. Only rank 0 prints.
+// `cryoatlas commit` records. `mpirun -np N cryoatlas-mpi render ATLAS ...` (the options of
+// `cryoatlas render`, without --path) traces one part of z per process and rank 0 composites and
+// writes the image that `cryoatlas render` writes (render/render_across.h). Every process must
+// see the atlas's directory. Only rank 0 prints.
 // Built with CRYOATLAS_WITH_MPI.
 #include <iostream>
 #include <optional>
@@ -26,5 +29,6 @@ int main(int argc, char** argv) {
     cli::configureApp(app);
     app.name("cryoatlas-mpi");
     cli::addCommitCommand(app, ctx);
+    cli::addRenderCommand(app, ctx);
     return cli::runCommandLine(app, ctx, argc, argv);
 }

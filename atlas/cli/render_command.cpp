@@ -150,6 +150,9 @@ void addRenderCommand(CLI::App& app, Context& ctx) {
     cmd->callback([o, &ctx] {
         const auto t0 = std::chrono::steady_clock::now();
         if (!o->path.empty()) {
+            if (ctx.ranks && ctx.ranks->size() > 1)
+                throw UsageError("--path: a fly-through is rendered by one process (cryoatlas "
+                                 "render)");
             if (!o->aovs.empty())
                 throw UsageError("--aov: a fly-through (--path) writes colour frames only");
             const render::Scene scene = sceneFromOptions(*o);
@@ -167,11 +170,28 @@ void addRenderCommand(CLI::App& app, Context& ctx) {
         const store::Atlas atlas = store::Atlas::openForReading(o->atlas);
         const double openSeconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        app::SceneRender r = app::renderAtlasScene(atlas, scene, ctx.execution());
+        app::SceneRender r =
+            app::renderAtlasScene(atlas, scene, ctx.execution(), nullptr, nullptr, {}, ctx.ranks);
         r.openSeconds += openSeconds;
         const auto tWrite = std::chrono::steady_clock::now();
         std::vector<std::string> files;
-        for (const auto& f : render::writeRender(r.frame->image, o->out, aovs)) files.push_back(f.string());
+        if (ctx.ranks && ctx.ranks->size() > 1) {
+            // Rank 0 holds the frame and writes it; the others wait to hear that it did.
+            std::exception_ptr failure;
+            if (r.frame) {
+                try {
+                    for (const auto& f : render::writeRender(r.frame->image, o->out, aovs))
+                        files.push_back(f.string());
+                } catch (...) {
+                    failure = std::current_exception();
+                }
+            }
+            agree(*ctx.ranks, "", failure);
+            if (!r.frame) return;
+        } else {
+            for (const auto& f : render::writeRender(r.frame->image, o->out, aovs))
+                files.push_back(f.string());
+        }
         const double write =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - tWrite).count();
         const nlohmann::json doc = app::toJson(r, files, write);

@@ -7,13 +7,13 @@
 // MPI or mpirun is not installed.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "mpi_fixture.h"
 #include "support/test_support.h"
 
 using namespace cryoatlas;
@@ -23,50 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string mpirun() {
-    for (const char* p : {"/usr/bin/mpirun", "/usr/local/bin/mpirun"})
-        if (fs::exists(p)) return p;
-    return {};
-}
-
-class MpiCommit : public ::testing::Test {
-protected:
-    void SetUp() override {
-        if (std::string(CRYOATLAS_MPI_BINARY).empty())
-            GTEST_SKIP() << "built without MPI (CRYOATLAS_WITH_MPI off, or libopenmpi-dev not "
-                            "found; scripts/install-deps.sh installs it): skipped";
-        if (mpirun().empty()) GTEST_SKIP() << "mpirun not found (Debian's openmpi-bin): skipped";
-        // Open MPI refuses root unless told twice; CI runs as root.
-        ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
-        ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
-        atlas = dir / "atlas";
-        ASSERT_EQ(runCli("init '" + atlas.string() + "'", dir.path()).status, 0);
-        // The example recipes pin the default phantom, which phantom --into writes as source rgb.
-        ASSERT_EQ(runCli("phantom --into '" + atlas.string() + "' --quiet", dir.path()).status, 0);
-    }
-
-    /// `mpirun -q --oversubscribe -np N cryoatlas-mpi ARGS`, stdout and stderr captured.
-    RunResult mpi(int n, const std::string& args) {
-        return runProgram(mpirun() + " -q --oversubscribe -np " + std::to_string(n) + " '" +
-                              CRYOATLAS_MPI_BINARY + "'",
-                          args, dir.path());
-    }
-    std::string a() const { return "'" + atlas.string() + "' "; }
-    static std::string recipe(const std::string& name) {
-        return "--recipe '" +
-               (fs::path(CRYOATLAS_SOURCE_DIR) / "examples" / "phantom" / (name + ".recipe.json"))
-                   .string() +
-               "' ";
-    }
-    nlohmann::json show(const std::string& ref) {
-        auto r = runCli("show " + a() + ref + " --json", dir.path());
-        EXPECT_EQ(r.status, 0) << r.err;
-        return nlohmann::json::parse(r.out);
-    }
-
-    TempDir dir;
-    fs::path atlas;
-};
+class MpiCommit : public MpiRun {};
 
 }  // namespace
 
