@@ -7,6 +7,11 @@
 //    one process does on this machine.
 //  - Weak scaling: 1024 x 1024 x (128 N) for N = 1 .. 4 processes of one thread each; runs
 //    with more processes than cores are marked oversubscribed.
+//  - Rendering the committed entry at 1024^2, textured from the source: `mpirun -np N
+//    cryoatlas-mpi render --threads 1` (each process one part of z, rank 0 composites) against
+//    `cryoatlas render --threads 1`, from the front (rays across the parts' planes: each ray lies
+//    mostly in one part) and from above (rays along z: every ray crosses every part), with the
+//    bytes rank 0 gathered; every image must be the one-process image, byte for byte.
 // The source is written by `phantom --into` just before, so it is in the page cache: these are
 // compute figures (bench_scale has the disk-bound ones). Medians of --runs rounds (3), the
 // variants alternating within each round, each run twice in a row and the second timed.
@@ -161,6 +166,74 @@ Variant mpiCommit(const std::string& mpirun, int np, const Setup& s) {
                    });
 }
 
+/// Renders the entries `name` (a comma-separated list) of the strong-scaling atlas from two views in one process and across
+/// processes, each variant twice in a row and the second timed, `runs` rounds; false when one
+/// fails or an image differs from the one-process image.
+bool measureRenders(const std::string& bin, const std::string& mpirun, const Setup& s,
+                    const std::string& name, int runs, int maxNp) {
+    const fs::path dir = s.atlas.parent_path();
+    const fs::path json = dir / "render.json";
+    std::printf(
+        "\n| render %s, 1024^2, textured | view | whole process | in the command | trace (slowest "
+        "part + merge) | rank 0 gathered | vs one process, in the command |\n"
+        "|---|---|---|---|---|---|---|\n",
+        name.c_str());
+    for (const char* view : {"anterior", "superior"}) {
+        struct Case {
+            std::string label;
+            int np = 0;  // 0: cryoatlas render, one process
+            std::vector<double> whole, command, trace;
+            double gathered = 0;
+        };
+        std::vector<Case> cases = {{"`cryoatlas render --threads 1`", 0, {}, {}, {}, 0}};
+        for (int n = 1; n <= std::min(maxNp, 2); ++n)
+            cases.push_back({"`mpirun -np " + std::to_string(n) + " cryoatlas-mpi render --threads 1`", n, {}, {}, {}, 0});
+        std::string reference;
+        for (int round = 0; round < runs; ++round)
+            for (Case& c : cases) {
+                const fs::path image = dir / ("render-" + std::to_string(c.np) + ".png");
+                std::vector<std::string> args;
+                if (c.np > 0)
+                    args = {mpirun, "-q", "--oversubscribe", "-np", std::to_string(c.np), CRYOATLAS_MPI_BINARY};
+                else
+                    args = {bin};
+                for (const std::string& a : {std::string("render"), s.atlas.string(), std::string("--entries"), name,
+                                             std::string("--view"), std::string(view), std::string("--size"),
+                                             std::string("1024x1024"), std::string("--threads"), std::string("1"),
+                                             std::string("--out"), image.string(), std::string("--json")})
+                    args.push_back(a);
+                Run r;
+                for (int twice = 0; twice < 2; ++twice) {
+                    r = runChild(args, json.string());
+                    if (r.status != 0) {
+                        std::fprintf(stderr, "bench_mpi: %s failed (%d)\n", c.label.c_str(), r.status);
+                        return false;
+                    }
+                }
+                std::ifstream f(json);
+                const nlohmann::json doc = nlohmann::json::parse(f);
+                c.whole.push_back(r.seconds);
+                c.command.push_back(doc["seconds"]["total"].get<double>());
+                c.trace.push_back(doc["seconds"]["trace"].get<double>());
+                c.gathered = doc.value("gatheredBytes", 0.0);
+                std::ifstream png(image, std::ios::binary);
+                const std::string bytes((std::istreambuf_iterator<char>(png)), std::istreambuf_iterator<char>());
+                if (reference.empty()) reference = bytes;
+                if (bytes != reference) {
+                    std::fprintf(stderr, "bench_mpi: %s rendered another image (%s)\n", c.label.c_str(), view);
+                    return false;
+                }
+            }
+        const double one = median(cases.front().command);
+        for (const Case& c : cases)
+            std::printf("| %s | %s | %.3f s | %.3f s | %.3f s | %.1f MB | %.2fx |\n", c.label.c_str(), view,
+                        median(c.whole), median(c.command), median(c.trace), c.gathered / 1e6,
+                        one / median(c.command));
+    }
+    std::printf("(every image the same bytes as the one-process image)\n");
+    return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -275,6 +348,8 @@ int main(int argc, char** argv) {
         "goal: -np 2 >= 1.6x -np 1: %.2fx whole process, %.2fx in the command (%s); "
         "%.0f%% of the machine's bound\n",
         np1 / np2, in1 / in2, in1 / in2 >= 1.6 ? "met" : "missed", 100 * (in1 / in2) / bound);
+    // six-1: the first timed commit; box touches it where the recipe subtracted it.
+    if (!measureRenders(bin, mpirun, strong, "six-1,box", runs, maxNp)) return 1;
     if (!keep) fs::remove_all(dir / "strong");
 
     // Weak scaling: the same depth per process.

@@ -149,16 +149,28 @@ RenderResult compositeDeepImages(const Scene& scene, const std::vector<RenderEnt
 }
 
 namespace {
+
 constexpr uint64_t kDeepMagic = 0x31504545445f4143ull;  // "CA_DEEP1"
-}
+
+/// A ray with hits, as packed: most rays of a part meet nothing there.
+struct RayCount {
+    uint64_t ray = 0;
+    uint32_t count = 0, unused = 0;
+};
+
+}  // namespace
 
 std::string packDeepImage(const DeepImage& image) {
+    std::vector<RayCount> rays;
+    for (size_t r = 0; r < image.counts.size(); ++r)
+        if (image.counts[r]) rays.push_back({uint64_t(r), image.counts[r], 0u});
     BytePacker out;
     out.put(kDeepMagic);
     out.put(int32_t(image.width));
     out.put(int32_t(image.height));
     out.put(int32_t(image.raysPerPixel));
-    out.put(image.counts);
+    out.put(uint64_t(image.counts.size()));
+    out.put(rays);
     out.put(image.hits);
     out.put(image.stats);
     return out.take();
@@ -171,8 +183,19 @@ DeepImage unpackDeepImage(const std::string& bytes) {
     image.width = in.get<int32_t>();
     image.height = in.get<int32_t>();
     image.raysPerPixel = in.get<int32_t>();
-    image.counts = in.getVector<uint32_t>();
+    const auto rays = in.get<uint64_t>();
+    if (image.width < 0 || image.height < 0 || image.raysPerPixel < 1 ||
+        rays != uint64_t(image.width) * uint64_t(image.height) * uint64_t(image.raysPerPixel))
+        throw UsageError("a deep image's size does not match its rays");
+    image.counts.assign(rays, 0u);
+    uint64_t total = 0;
+    for (const RayCount& rc : in.getVector<RayCount>()) {
+        if (rc.ray >= rays) throw UsageError("a deep image names a ray outside its frame");
+        image.counts[rc.ray] = rc.count;
+        total += rc.count;
+    }
     image.hits = in.getVector<DeepHit>();
+    if (total != image.hits.size()) throw UsageError("a deep image's counts do not add up to its hits");
     image.stats = in.get<RenderStats>();
     if (!in.done()) throw UsageError("a deep image has trailing bytes");
     return image;

@@ -492,6 +492,33 @@ struct Scratch {
     std::vector<Hit> hits;
 };
 
+/// The hit's normal and colour: a cut face's raw colour, or the Phong-shaded surface (textured
+/// one voxel inside it). `blockyNormal`: the voxel face's normal in blocky mode. Per hit, kept
+/// out of the march's loop so that its per-entry work stays inlined there.
+[[gnu::noinline]] void shadeHit(const Context& ctx, size_t index, const EntryRay& er, const Ray& ray,
+                                const glm::dvec3& cutNormal, const glm::dvec3* blockyNormal, Hit& hit,
+                                Counters& n) {
+    const RenderEntry& e = *er.entry;
+    const glm::dvec3 x = ray.origin + hit.t * ray.dir;
+    if (hit.cutFace) {
+        ++n.cutFaces;
+        hit.normal = faceViewer(cutNormal, ray.dir);
+        hit.colour = rawColour(e, x);
+        return;
+    }
+    const glm::dvec3 q = er.o + hit.t * er.d;
+    hit.normal = blockyNormal ? faceViewer(*blockyNormal, ray.dir) : normalAt(ctx, index, er, q, ray.dir);
+    glm::dvec3 albedo = decodeSrgb(e.style.colour);
+    if (e.style.texture && e.textureField) {
+        // One voxel inside the surface: at the surface itself partial volume mixes the
+        // tissue with what surrounds it, and the colour comes out washed out.
+        const glm::dvec3 inside = x - hit.normal * ctx.textureDepthMm[index];
+        const glm::dvec3 qt = glm::dvec3(e.textureField->voxelFromWorld() * glm::dvec4(inside, 1.0));
+        albedo = decodeSrgb(e.textureField->colour(qt) / 255.0);
+    }
+    hit.colour = shadePhong(ctx.scene.light, albedo, hit.normal, ray.dir, hit.t);
+}
+
 /// The ray's hits into scratch.hits (ray_hits.h): for the whole ray the visible hits, nearest
 /// first; for a part of z every hit found in the part (unordered), for deep_image.h to merge.
 /// Entries are marched nearest first, each only as far as a hit could still be in front of the
@@ -581,24 +608,7 @@ const std::vector<Hit>& traceHits(const Context& ctx, const Ray& ray, Counters& 
         }
         if (!found || (!partial && hit.t > tOpaque)) continue;
         ++n.hits;
-        const glm::dvec3 x = ray.origin + hit.t * ray.dir;
-        if (hit.cutFace) {
-            ++n.cutFaces;
-            hit.normal = faceViewer(cutNormal, ray.dir);
-            hit.colour = rawColour(e, x);
-        } else {
-            const glm::dvec3 q = er.o + hit.t * er.d;
-            hit.normal = blocky ? faceViewer(blockyNormal, ray.dir) : normalAt(ctx, index, er, q, ray.dir);
-            glm::dvec3 albedo = decodeSrgb(e.style.colour);
-            if (e.style.texture && e.textureField) {
-                // One voxel inside the surface: at the surface itself partial volume mixes the
-                // tissue with what surrounds it, and the colour comes out washed out.
-                const glm::dvec3 inside = x - hit.normal * ctx.textureDepthMm[index];
-                const glm::dvec3 qt = glm::dvec3(e.textureField->voxelFromWorld() * glm::dvec4(inside, 1.0));
-                albedo = decodeSrgb(e.textureField->colour(qt) / 255.0);
-            }
-            hit.colour = shadePhong(ctx.scene.light, albedo, hit.normal, ray.dir, hit.t);
-        }
+        shadeHit(ctx, index, er, ray, cutNormal, blocky ? &blockyNormal : nullptr, hit, n);
         hits.push_back(hit);
         if (e.style.opacity >= 1.0) tOpaque = std::min(tOpaque, hit.t + opaqueSlack);
     }

@@ -60,6 +60,7 @@ struct RenderStats {
     int64_t hits = 0;             ///< surface hits (before compositing)
     int64_t cutFaceHits = 0;
     int64_t refinedByColour = 0, refinedByThreshold = 0, refinedByMask = 0;
+    int64_t gatheredBytes = 0;    ///< deep images the other processes sent (render_across.h)
     double prepareSeconds = 0.0;  ///< ordering and clipping the entries for this frame
     double traceSeconds = 0.0;
 };

@@ -24,8 +24,15 @@ std::optional<RenderResult> renderAcross(const Scene& scene, const std::vector<R
     std::vector<DeepImage> all;
     all.reserve(size_t(ranks.size()));
     all.push_back(std::move(mine));
-    for (int r = 1; r < ranks.size(); ++r) all.push_back(unpackDeepImage(ranks.receive(r)));
-    return compositeDeepImages(scene, entries, all, threaded);
+    int64_t gathered = 0;
+    for (int r = 1; r < ranks.size(); ++r) {
+        const std::string bytes = ranks.receive(r);
+        gathered += int64_t(bytes.size());
+        all.push_back(unpackDeepImage(bytes));
+    }
+    RenderResult frame = compositeDeepImages(scene, entries, all, threaded);
+    frame.stats.gatheredBytes = gathered;
+    return frame;
 }
 
 }  // namespace cryoatlas::render

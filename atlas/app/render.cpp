@@ -247,6 +247,7 @@ nlohmann::json toJson(const SceneRender& r, const std::vector<std::string>& file
               {"refine", scene.quality.refine},
               {"blocky", scene.quality.blocky}}},
             {"processes", r.processes},
+            {"gatheredBytes", st.gatheredBytes},
             {"pass", r.pass == render::RenderPass::Coarse ? "coarse"
                      : r.pass == render::RenderPass::Rest ? "rest" : "whole"},
             {"rays", st.rays},
