@@ -90,16 +90,11 @@ RenderResult compositeDeepImages(const Scene& scene, const std::vector<RenderEnt
         first[rays] = at;
         if (at != part.hits.size()) throw UsageError("a deep image's counts do not add up to its hits");
         for (const DeepHit& d : part.hits)
-            if (d.entry >= entries.size()) throw UsageError("a deep image names an entry it was not given");
+            if (d.entry >= entries.size() || !std::isfinite(d.t) || d.sample < 0)
+                throw UsageError("a deep image holds a hit of an entry it was not given, or at no "
+                                 "finite distance");
         const RenderStats& s = part.stats;
-        stats.samples += s.samples;
-        stats.bricksVisited += s.bricksVisited;
-        stats.voxelsVisited += s.voxelsVisited;
-        stats.hits += s.hits;
-        stats.cutFaceHits += s.cutFaceHits;
-        stats.refinedByColour += s.refinedByColour;
-        stats.refinedByThreshold += s.refinedByThreshold;
-        stats.refinedByMask += s.refinedByMask;
+        stats.addCounters(s);
         stats.prepareSeconds = std::max(stats.prepareSeconds, s.prepareSeconds);
         slowest = std::max(slowest, s.traceSeconds);
     }
@@ -184,7 +179,9 @@ DeepImage unpackDeepImage(const std::string& bytes) {
     image.height = in.get<int32_t>();
     image.raysPerPixel = in.get<int32_t>();
     const auto rays = in.get<uint64_t>();
-    if (image.width < 0 || image.height < 0 || image.raysPerPixel < 1 ||
+    // The frame sizes a scene allows (ray_caster.cpp validateQuality), before any allocation.
+    if (image.width < 1 || image.height < 1 || image.width > 16384 || image.height > 16384 ||
+        image.raysPerPixel < 1 || image.raysPerPixel > 64 ||
         rays != uint64_t(image.width) * uint64_t(image.height) * uint64_t(image.raysPerPixel))
         throw UsageError("a deep image's size does not match its rays");
     image.counts.assign(rays, 0u);

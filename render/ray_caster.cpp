@@ -249,8 +249,8 @@ std::pair<double, double> narrow(Inside&& inside, double ta, double tb) {
 }
 
 /// Locates the surface in the bracket [ta, tb] of the entry's march, never outside
-/// [tMin, tMax] (the kept part of the ray: a refined surface must not reach into cut-away space
-/// or behind a nearer opaque hit).
+/// [tMin, tMax] (the entry's part of the kept ray: a refined surface must not reach into
+/// cut-away space) nor more than 2 voxels outside the bracket.
 double refine(const Context& ctx, const EntryRay& er, double ta, double tb, double tMin,
               double tMax, Counters& n) {
     const Quality& q = ctx.scene.quality;
@@ -799,8 +799,8 @@ RenderStats traceFrameHits(const Scene& scene, const std::vector<RenderEntry>& e
     using Clock = std::chrono::steady_clock;
     const auto start = Clock::now();
     Context ctx = makeContext(scene, entries);
-    if (!(part.zLo < part.zHi) || std::isnan(part.zLo) || std::isnan(part.zHi))
-        throw UsageError("a part of z needs zLo < zHi");
+    if (!(part.zLo <= part.zHi))
+        throw UsageError("a part of z needs zLo <= zHi");
     if (!part.whole() && scene.quality.blocky)
         throw InputError("quality.blocky: voxel faces are rendered by one process (cryoatlas "
                          "render), not by parts of z");

@@ -63,6 +63,12 @@ struct RenderStats {
     int64_t gatheredBytes = 0;    ///< deep images the other processes sent (render_across.h)
     double prepareSeconds = 0.0;  ///< ordering and clipping the entries for this frame
     double traceSeconds = 0.0;
+    /// Adds another trace's counters (samples .. refinedByMask; not rays, bytes or seconds).
+    void addCounters(const RenderStats& o) {
+        samples += o.samples; bricksVisited += o.bricksVisited; voxelsVisited += o.voxelsVisited;
+        hits += o.hits; cutFaceHits += o.cutFaceHits; refinedByColour += o.refinedByColour;
+        refinedByThreshold += o.refinedByThreshold; refinedByMask += o.refinedByMask;
+    }
 };
 
 struct RenderResult {

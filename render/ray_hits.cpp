@@ -6,7 +6,10 @@ namespace cryoatlas::render {
 
 void keepVisible(std::vector<Hit>& hits) {
     std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) {
-        return a.t < b.t || (a.t == b.t && a.entry->id < b.entry->id);
+        // Ties: the id, then the entry's place in the entries (ids are unique where the app
+        // makes them; the place keeps the order total for any caller).
+        return a.t < b.t || (a.t == b.t && (a.entry->id < b.entry->id ||
+                                            (a.entry->id == b.entry->id && a.entry < b.entry)));
     });
     for (size_t i = 0; i < hits.size(); ++i)
         if (hits[i].entry->style.opacity >= 1.0) {

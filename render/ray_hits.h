@@ -67,10 +67,12 @@ void forRows(int height, bool threaded, Rows&& rows) {
 /// A zeroed frame of width x height (background black, no hits).
 RenderImage blankImage(int width, int height);
 
-/// A part of a frame that one of several processes traces: the samples of each ray whose world
-/// z lies in [zLo, zHi). The sample positions stay those of the whole ray, and the parts of a
-/// ray split its samples by index at the t where the ray crosses each plane, so that the parts
-/// of z = c (the same double on both sides) take every sample exactly once. Default: all of z.
+/// A part of a frame that one of several processes traces: the samples of each ray between its
+/// crossings of z = zLo and z = zHi (zLo <= zHi; equal: an empty part). The sample positions
+/// stay those of the whole ray, and the parts of a ray split its samples by index at the t where
+/// the ray crosses each plane (a sample on a plane goes to the part after it along the ray), so
+/// that the two parts beside z = c (the same double on both sides) take every sample exactly
+/// once. A ray with no z component belongs to the part with zLo <= z < zHi. Default: all of z.
 struct ZPart {
     double zLo = -std::numeric_limits<double>::infinity();
     double zHi = std::numeric_limits<double>::infinity();
@@ -79,8 +81,9 @@ struct ZPart {
 };
 
 /// Receives the hits of ray `ray` (pixel index * rays per pixel + the ray within the pixel).
-/// Called from several threads, once per ray, with the part's hits: for a whole part the visible
-/// hits; for a part of z every hit found there that could be visible (deep_image.h merges them).
+/// Called once per ray, with the part's hits: for a whole part the visible hits; for a part of z
+/// every hit found there that could be visible (deep_image.h merges them). The rays of one image
+/// row come from one thread, in order; rows come from several threads.
 using RayHitsSink = std::function<void(size_t ray, const std::vector<Hit>& hits)>;
 
 /// Traces every ray of the frame (scene.image size, quality.raysPerPixel) within `part`, giving

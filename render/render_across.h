@@ -15,7 +15,8 @@
 namespace cryoatlas::render {
 
 /// Collective. Returns the frame on rank 0 and nullopt on the others. A failure on any process
-/// (a scene value that cannot be rendered, a cancelled frame) is thrown on every process.
+/// (a scene value that cannot be rendered, a cancelled frame, rank 0's compositing) is thrown on
+/// every process.
 std::optional<RenderResult> renderAcross(const Scene& scene, const std::vector<RenderEntry>& entries,
                                          Ranks& ranks, bool threaded = true,
                                          const Progress* progress = nullptr);

@@ -148,6 +148,12 @@ SceneRender renderAtlasScene(const store::Atlas& atlas, const render::Scene& sce
         }
         if (byProcesses) agree(*ranks, "", failure);
         SourceViews& sources = sharedViews ? *sharedViews : *ownViews;
+        // The sources as this frame touched them (touched bytes and bricks: this process's).
+        const auto reportSources = [&] {
+            for (const auto& s : sources.opened())
+                out.sources.push_back({s.name, s.record.voxelType, s.record.dims, s.field->bytes(),
+                                       s.field->bytesTouched(), s.field->bricksTouched(), s.mapped});
+        };
 
         if (byProcesses) {
             // Each process traces its part of z; rank 0 composites the frame and reports the
@@ -162,10 +168,9 @@ SceneRender renderAtlasScene(const store::Atlas& atlas, const render::Scene& sce
             const std::vector<std::string> all = agree(*ranks, touched.take());
             if (!out.frame) return out;
             out.prepareSeconds += out.frame->stats.prepareSeconds;
-            for (const auto& s : sources.opened())
-                out.sources.push_back({s.name, s.record.voxelType, s.record.dims, s.field->bytes(), 0, 0, s.mapped});
-            for (const std::string& bytes : all) {
-                ByteUnpacker in(bytes);
+            reportSources();
+            for (size_t r = 1; r < all.size(); ++r) {
+                ByteUnpacker in(all[r]);
                 for (RenderedSource& s : out.sources) {
                     s.bytesTouched += in.get<int64_t>();
                     s.bricksTouched += in.get<int64_t>();
@@ -188,9 +193,7 @@ SceneRender renderAtlasScene(const store::Atlas& atlas, const render::Scene& sce
             pass.frames->keep(pass.client, frameKey,
                               std::make_shared<const render::RenderImage>(out.frame->image));
         out.prepareSeconds += out.frame->stats.prepareSeconds;
-        for (const auto& s : sources.opened())
-            out.sources.push_back({s.name, s.record.voxelType, s.record.dims, s.field->bytes(),
-                                   s.field->bytesTouched(), s.field->bricksTouched(), s.mapped});
+        reportSources();
         return out;
     });
 }

@@ -6,6 +6,7 @@
 // files and says what was done.
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include "atlas/app/fly_through.h"
 #include "atlas/app/render.h"
@@ -164,38 +165,67 @@ void addRenderCommand(CLI::App& app, Context& ctx) {
             ctx.result(app::toJson(r), pathText(r, o->out));
             return;
         }
-        checkRenderOutput(o->out);
-        const render::Scene scene = sceneFromOptions(*o);
-        const std::vector<render::Aov> aovs = render::parseAovs(o->aovs);
-        const store::Atlas atlas = store::Atlas::openForReading(o->atlas);
-        const double openSeconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        app::SceneRender r =
-            app::renderAtlasScene(atlas, scene, ctx.execution(), nullptr, nullptr, {}, ctx.ranks);
-        r.openSeconds += openSeconds;
-        const auto tWrite = std::chrono::steady_clock::now();
-        std::vector<std::string> files;
-        if (ctx.ranks && ctx.ranks->size() > 1) {
-            // Rank 0 holds the frame and writes it; the others wait to hear that it did.
-            std::exception_ptr failure;
-            if (r.frame) {
-                try {
-                    for (const auto& f : render::writeRender(r.frame->image, o->out, aovs))
-                        files.push_back(f.string());
-                } catch (...) {
-                    failure = std::current_exception();
-                }
-            }
-            agree(*ctx.ranks, "", failure);
-            if (!r.frame) return;
-        } else {
+        if (!ctx.ranks || ctx.ranks->size() == 1) {
+            checkRenderOutput(o->out);
+            const render::Scene scene = sceneFromOptions(*o);
+            const std::vector<render::Aov> aovs = render::parseAovs(o->aovs);
+            const store::Atlas atlas = store::Atlas::openForReading(o->atlas);
+            const double openSeconds =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            app::SceneRender r = app::renderAtlasScene(atlas, scene, ctx.execution());
+            r.openSeconds += openSeconds;
+            const auto tWrite = std::chrono::steady_clock::now();
+            std::vector<std::string> files;
             for (const auto& f : render::writeRender(r.frame->image, o->out, aovs))
                 files.push_back(f.string());
+            const double write =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - tWrite).count();
+            const nlohmann::json doc = app::toJson(r, files, write);
+            ctx.result(doc, renderText(r, doc));
+            return;
         }
+        // Across processes: every process calls the same collectives, so a failure of one alone
+        // (an output folder or an atlas that only some can see) goes into the next collective
+        // rather than leaving the others waiting. Only rank 0 writes the image.
+        Ranks& ranks = *ctx.ranks;
+        std::exception_ptr failure;
+        std::optional<render::Scene> scene;
+        std::vector<render::Aov> aovs;
+        std::optional<store::Atlas> atlas;
+        try {
+            if (ranks.rank() == 0) checkRenderOutput(o->out);
+            scene = sceneFromOptions(*o);
+            aovs = render::parseAovs(o->aovs);
+            atlas.emplace(store::Atlas::openForReading(o->atlas));
+        } catch (...) {
+            failure = std::current_exception();
+        }
+        agree(ranks, "", failure);
+        const double openSeconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::optional<app::SceneRender> r;
+        try {
+            r.emplace(app::renderAtlasScene(*atlas, *scene, ctx.execution(), nullptr, nullptr, {}, &ranks));
+        } catch (...) {
+            failure = std::current_exception();
+        }
+        const auto tWrite = std::chrono::steady_clock::now();
+        std::vector<std::string> files;
+        if (r && r->frame) {
+            try {
+                for (const auto& f : render::writeRender(r->frame->image, o->out, aovs))
+                    files.push_back(f.string());
+            } catch (...) {
+                failure = std::current_exception();
+            }
+        }
+        agree(ranks, "", failure);  // rank 0's frame written, or the first failure, on all
+        if (!r || !r->frame) return;
+        r->openSeconds += openSeconds;
         const double write =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - tWrite).count();
-        const nlohmann::json doc = app::toJson(r, files, write);
-        ctx.result(doc, renderText(r, doc));
+        const nlohmann::json doc = app::toJson(*r, files, write);
+        ctx.result(doc, renderText(*r, doc));
     });
 }
 

@@ -99,6 +99,8 @@ TEST_F(MpiRender, BadInputGivesOneErrorLineAndNoImage) {
         {"render " + a() + out + "--entries liver --blocky", "blocky"},
         {"render " + a() + out + "--entries nosuch", "nosuch"},
         {"render " + a() + out + "--entries liver --rays 3", "rays"},
+        {"render " + a() + "--out /no/such/dir/x.png --entries liver", "/no/such/dir"},  // rank 0's check
+        {"render " + a() + "--out '" + (dir / "x.bmp").string() + "' --entries liver", ".bmp"},
         {"render " + a() + "--out '" + (dir / "frames").string() + "/' --entries liver --path '" +
              path.string() + "'", "--path"}};
     for (int n : {2, 3})

@@ -117,6 +117,17 @@ std::vector<Scene> scenes() {
     Scene inside = perspective({14.0, 20.0, 27.0}, {30.0, 24.0, 10.0}, 40);  // in the sphere
     inside.camera.nearMm = 1.0;
     out.push_back(inside);
+    // Other qualities: long and odd steps, no refinement.
+    Scene coarse = a;
+    coarse.quality.raysPerPixel = 1;
+    coarse.quality.stepsPerVoxel = 0.5;
+    out.push_back(coarse);
+    Scene odd = orthographic(View::Superior, 40);
+    odd.quality.stepsPerVoxel = 7.3;
+    out.push_back(odd);
+    Scene unrefined = perspective({40.0, 60.0, -20.0}, {16.0, 20.0, 22.0}, 40);
+    unrefined.quality.refine = false;
+    out.push_back(unrefined);
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     for (int i = 0; i < 6; ++i) {
@@ -185,18 +196,29 @@ TEST(DeepImage, RenderAcrossThreadProcessesGivesTheFrameOnRankZero) {
         EXPECT_EQ(0, differingPixels(whole.image, got[0]->image)) << n << " processes";
         for (int r = 1; r < n; ++r) EXPECT_FALSE(got[size_t(r)].has_value());
     }
-    // A scene value that cannot be rendered fails on every process with the same error.
-    s.quality.raysPerPixel = 3;
+    // A scene value that cannot be rendered fails on every process with the same error, also
+    // when only the last process sees it; and so does rank 0's compositing failing after the
+    // others sent their parts (here: rank 0 was given a frame of another size).
+    Scene bad = s;
+    bad.quality.raysPerPixel = 3;
+    Scene wider = s;
+    wider.image.width += 2;
     for (int n : {2, 3}) {
-        std::vector<std::string> errors(static_cast<size_t>(n));
-        test::runOnThreadRanks(n, [&](Ranks& ranks) {
-            try {
-                renderAcross(s, shapes.entries, ranks, false);
-            } catch (const InputError& e) {
-                errors[size_t(ranks.rank())] = e.what();
-            }
-        });
-        for (const std::string& e : errors) EXPECT_NE(e.find("rays_per_pixel"), std::string::npos) << e;
+        for (int failing : {-1, n - 1, 0}) {
+            std::vector<std::string> errors(static_cast<size_t>(n));
+            test::runOnThreadRanks(n, [&](Ranks& ranks) {
+                const int r = ranks.rank();
+                const Scene& mine = failing == 0 ? (r == 0 ? wider : s) : (failing < 0 || r == failing ? bad : s);
+                try {
+                    renderAcross(mine, shapes.entries, ranks, false);
+                } catch (const Error& e) {
+                    errors[size_t(r)] = e.what();
+                }
+            });
+            const std::string says = failing == 0 ? "same frame" : "rays_per_pixel";
+            for (const std::string& e : errors)
+                EXPECT_NE(e.find(says), std::string::npos) << n << " processes, failing " << failing << ": " << e;
+        }
     }
 }
 
@@ -208,7 +230,8 @@ TEST(DeepImage, BadInputIsRefused) {
     EXPECT_THROW(traceDeepImage(s, shapes.entries, parts[0]), InputError);
     EXPECT_NO_THROW(traceDeepImage(s, shapes.entries, ZPart{}));  // a whole ray is fine blocky
     s.quality.blocky = false;
-    EXPECT_THROW(traceDeepImage(s, shapes.entries, ZPart{3.0, 3.0}), UsageError);
+    EXPECT_THROW(traceDeepImage(s, shapes.entries, ZPart{4.0, 3.0}), UsageError);
+    EXPECT_TRUE(traceDeepImage(s, shapes.entries, ZPart{20.0, 20.0}).hits.empty());  // empty part
     EXPECT_THROW(zParts(shapes.entries, 0), UsageError);
     DeepImage d = traceDeepImage(s, shapes.entries, parts[0]);
     Scene bigger = s;
