@@ -21,16 +21,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-struct Counters {
-    int64_t samples = 0, bricks = 0, voxels = 0, hits = 0, cutFaces = 0;
-    int64_t byColour = 0, byThreshold = 0, byMask = 0;
-    void add(const Counters& o) {
-        samples += o.samples; bricks += o.bricks; voxels += o.voxels; hits += o.hits;
-        cutFaces += o.cutFaces; byColour += o.byColour; byThreshold += o.byThreshold;
-        byMask += o.byMask;
-    }
-};
-
 /// An entry's view of one world ray: p(t) = o + t d in its voxel index space, t in world mm.
 struct EntryRay {
     const RenderEntry* entry = nullptr;
@@ -252,7 +242,7 @@ std::pair<double, double> narrow(Inside&& inside, double ta, double tb) {
 /// [tMin, tMax] (the entry's part of the kept ray: a refined surface must not reach into
 /// cut-away space) nor more than 2 voxels outside the bracket.
 double refine(const Context& ctx, const EntryRay& er, double ta, double tb, double tMin,
-              double tMax, Counters& n) {
+              double tMax, RenderStats& n) {
     const Quality& q = ctx.scene.quality;
     if (!q.refine) return tb;
     const RenderEntry& e = *er.entry;
@@ -271,7 +261,7 @@ double refine(const Context& ctx, const EntryRay& er, double ta, double tb, doub
                     if (quad.contains(c2)) s = std::min(s, enteringRoot(quad, c1, c2));
                 return a + s * (b - a);
             });
-        if (!std::isnan(t)) ++n.byColour;
+        if (!std::isnan(t)) ++n.refinedByColour;
     } else if (e.surface == SurfaceSource::Threshold) {
         const SourceField& f = *e.surfaceField;
         const auto inside = [&](double s) { return scalarInside(e, f.scalar(er.o + s * er.d)); };
@@ -284,10 +274,10 @@ double refine(const Context& ctx, const EntryRay& er, double ta, double tb, doub
                 const double s = v2 != v1 ? (bound - v1) / (v2 - v1) : 1.0;
                 return a + std::clamp(s, 0.0, 1.0) * (b - a);
             });
-        if (!std::isnan(t)) ++n.byThreshold;
+        if (!std::isnan(t)) ++n.refinedByThreshold;
     }
     if (std::isnan(t)) {
-        ++n.byMask;
+        ++n.refinedByMask;
         t = tm;
     }
     // Never more than 2 voxels outside the bracket (the searches above stay inside that), so
@@ -319,7 +309,7 @@ int64_t sampleAt(const EntryRay& er, double h, double t) {
 /// part that starts after sample 0 takes the sample before it as outside: were it inside, an
 /// earlier part would hold this entry's hit.
 std::optional<Hit> marchRefined(const Context& ctx, const EntryRay& er, double tLimit,
-                                const SampleRange& samples, Counters& n) {
+                                const SampleRange& samples, RenderStats& n) {
     const EntryGrid& g = *er.entry->mask;
     const double h = 1.0 / (ctx.scene.quality.stepsPerVoxel * er.len);
     const double tEnd = std::min(er.tEnd, tLimit);
@@ -342,7 +332,7 @@ std::optional<Hit> marchRefined(const Context& ctx, const EntryRay& er, double t
             }
             return k < samples.end;
         }
-        ++n.bricks;
+        ++n.bricksVisited;
         for (; k < samples.end; ++k) {
             const double t = at(k);
             if (t >= tOut) return true;
@@ -372,13 +362,13 @@ std::optional<Hit> marchRefined(const Context& ctx, const EntryRay& er, double t
 /// Blocky: the first set voxel, exactly (Amanatides-Woo inside occupied bricks); the hit is its
 /// entry face, or a cut face when the ray starts inside it.
 std::optional<std::pair<double, int>> marchBlocky(const EntryRay& er, double tLimit, bool& cutFace,
-                                                  Counters& n) {
+                                                  RenderStats& n) {
     const EntryGrid& g = *er.entry->mask;
     const double tEnd = std::min(er.tEnd, tLimit);
     std::optional<std::pair<double, int>> result;
     walkBricks(er, er.tStart, tEnd, 0.5, maxCellsOf(g), [&](const int64_t* c, double tIn, double tOut, int axisIn) {
         if (!g.brickOccupied(c[0], c[1], c[2])) return true;
-        ++n.bricks;
+        ++n.bricksVisited;
         // Voxel v covers [v - 0.5, v + 0.5) of index space.
         const glm::dvec3 p = er.o + (tIn + nudgeFor(tIn, er.len)) * er.d + 0.5;
         int64_t v[3] = {int64_t(std::floor(p.x)), int64_t(std::floor(p.y)), int64_t(std::floor(p.z))};
@@ -399,7 +389,7 @@ std::optional<std::pair<double, int>> marchBlocky(const EntryRay& er, double tLi
         double tVoxel = tIn;
         int axis = axisIn;
         for (int guard = 0; guard < 64 && tVoxel <= tOut; ++guard) {
-            ++n.voxels;
+            ++n.voxelsVisited;
             if (g.voxel(v[0], v[1], v[2])) {
                 cutFace = axis < 0 || (tVoxel == er.tStart && er.startsAtRayStart);
                 result = {tVoxel, axis};
@@ -497,11 +487,11 @@ struct Scratch {
 /// out of the march's loop so that its per-entry work stays inlined there.
 [[gnu::noinline]] void shadeHit(const Context& ctx, size_t index, const EntryRay& er, const Ray& ray,
                                 const glm::dvec3& cutNormal, const glm::dvec3* blockyNormal, Hit& hit,
-                                Counters& n) {
+                                RenderStats& n) {
     const RenderEntry& e = *er.entry;
     const glm::dvec3 x = ray.origin + hit.t * ray.dir;
     if (hit.cutFace) {
-        ++n.cutFaces;
+        ++n.cutFaceHits;
         hit.normal = faceViewer(cutNormal, ray.dir);
         hit.colour = rawColour(e, x);
         return;
@@ -528,7 +518,7 @@ struct Scratch {
 /// inside it), but the first lies at most 1 step and 4 voxels further (it comes from an earlier
 /// sample), so the part's tOpaque is that far behind the hit; and a part keeps every hit it
 /// finds, since only the merge knows which is each entry's first.
-const std::vector<Hit>& traceHits(const Context& ctx, const Ray& ray, Counters& n, Scratch& scratch) {
+const std::vector<Hit>& traceHits(const Context& ctx, const Ray& ray, RenderStats& n, Scratch& scratch) {
     std::vector<Hit>& hits = scratch.hits;
     hits.clear();
     double t0, t1;
@@ -666,7 +656,7 @@ Box entriesBounds(const std::vector<RenderEntry>& entries) {
 
 RayHit traceRay(const Scene& scene, const std::vector<RenderEntry>& entries, const Ray& ray) {
     const Context ctx = makeContext(scene, entries);
-    Counters n;
+    RenderStats n;
     Scratch scratch;
     const std::vector<Hit>& hits = traceHits(ctx, ray, n, scratch);
     RayHit out;
@@ -687,19 +677,11 @@ Dims2 passSize(RenderPass pass, int width, int height) {
 
 namespace {
 
-RenderStats statsOf(const std::vector<Counters>& rowCounters, int64_t rays) {
-    Counters total;
-    for (const Counters& c : rowCounters) total.add(c);
+/// The rows' counters added up, for a trace of `rays` rays.
+RenderStats statsOf(const std::vector<RenderStats>& rowCounters, int64_t rays) {
     RenderStats stats;
+    for (const RenderStats& c : rowCounters) stats.addCounters(c);
     stats.rays = rays;
-    stats.samples = total.samples;
-    stats.bricksVisited = total.bricks;
-    stats.voxelsVisited = total.voxels;
-    stats.hits = total.hits;
-    stats.cutFaceHits = total.cutFaces;
-    stats.refinedByColour = total.byColour;
-    stats.refinedByThreshold = total.byThreshold;
-    stats.refinedByMask = total.byMask;
     return stats;
 }
 
@@ -742,7 +724,7 @@ RenderResult renderScene(const Scene& scene, const std::vector<RenderEntry>& ent
     RenderImage img = blankImage(size.width, size.height);
     const int side = raysPerSide(scene);
     const glm::dvec3 background = decodeSrgb(scene.image.background);
-    std::vector<Counters> rowCounters(static_cast<size_t>(size.height));
+    std::vector<RenderStats> rowCounters(static_cast<size_t>(size.height));
     std::vector<int64_t> rowPixels(static_cast<size_t>(size.height), 0);
     const auto prepared = Clock::now();
 
@@ -761,7 +743,7 @@ RenderResult renderScene(const Scene& scene, const std::vector<RenderEntry>& ent
         PixelComposite pixel;
         Scratch scratch;
         for (int row = y0; row < y1; ++row) {
-            Counters& n = rowCounters[size_t(row)];
+            RenderStats& n = rowCounters[size_t(row)];
             const int y = pass == RenderPass::Coarse ? row * kCoarseStride : row;
             for (int col = 0; col < size.width; ++col) {
                 // Every 16 pixels: a superseded frame stops within milliseconds even when a row
@@ -808,12 +790,12 @@ RenderStats traceFrameHits(const Scene& scene, const std::vector<RenderEntry>& e
     const int w = scene.image.width, h = scene.image.height;
     const Camera camera(scene.camera, entriesBounds(entries), w, h);
     const int side = raysPerSide(scene);
-    std::vector<Counters> rowCounters(static_cast<size_t>(h));
+    std::vector<RenderStats> rowCounters(static_cast<size_t>(h));
     const auto prepared = Clock::now();
     forRows(h, threaded, [&](int y0, int y1) {
         Scratch scratch;
         for (int y = y0; y < y1; ++y) {
-            Counters& n = rowCounters[size_t(y)];
+            RenderStats& n = rowCounters[size_t(y)];
             for (int x = 0; x < w; ++x) {
                 if (progress && x % 16 == 0) progress->checkCancelled();
                 const size_t first = (size_t(y) * size_t(w) + size_t(x)) * size_t(side * side);
