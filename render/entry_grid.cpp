@@ -115,14 +115,62 @@ double EntryGrid::interpolated(const glm::dvec3& p) const {
         const double c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
         return c0 + fz * (c1 - c0);
     }
-    const double c000 = voxel(x, y, z), c100 = voxel(x + 1, y, z), c010 = voxel(x, y + 1, z),
-                 c110 = voxel(x + 1, y + 1, z), c001 = voxel(x, y, z + 1),
-                 c101 = voxel(x + 1, y, z + 1), c011 = voxel(x, y + 1, z + 1),
-                 c111 = voxel(x + 1, y + 1, z + 1);
+    // The stencil crosses a brick face: the (at most 8) bricks it spans, each read once.
+    Block b;
+    gather(x, y, z, 2, 2, 2, b);
+    const double c000 = b.bit(x, y, z), c100 = b.bit(x + 1, y, z), c010 = b.bit(x, y + 1, z),
+                 c110 = b.bit(x + 1, y + 1, z), c001 = b.bit(x, y, z + 1),
+                 c101 = b.bit(x + 1, y, z + 1), c011 = b.bit(x, y + 1, z + 1),
+                 c111 = b.bit(x + 1, y + 1, z + 1);
     const double c00 = c000 + fx * (c100 - c000), c10 = c010 + fx * (c110 - c010),
                  c01 = c001 + fx * (c101 - c001), c11 = c011 + fx * (c111 - c011);
     const double c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
     return c0 + fz * (c1 - c0);
+}
+
+const uint64_t* EntryGrid::brickWords(int64_t bx, int64_t by, int64_t bz, int& uniform) const {
+    static constexpr std::array<uint64_t, 8> kZeros{};
+    static constexpr std::array<uint64_t, 8> kOnes{~0ull, ~0ull, ~0ull, ~0ull,
+                                                   ~0ull, ~0ull, ~0ull, ~0ull};
+    const int64_t x = bx - mBrickLo[0], y = by - mBrickLo[1], z = bz - mBrickLo[2];
+    if (x < 0 || y < 0 || z < 0 || x >= mBrickDims[0] || y >= mBrickDims[1] || z >= mBrickDims[2]) {
+        uniform = 0;
+        return kZeros.data();
+    }
+    const int32_t b = mBricks[size_t(x + mBrickDims[0] * (y + mBrickDims[1] * z))];
+    uniform = b == kEmpty ? 0 : b == kFull ? 1 : -1;
+    if (b == kEmpty) return kZeros.data();
+    if (b == kFull) return kOnes.data();
+    return mLeaves[size_t(b)].data();
+}
+
+void EntryGrid::gather(int64_t x0, int64_t y0, int64_t z0, int nx, int ny, int nz, Block& out) const {
+    out.x0 = x0;
+    out.y0 = y0;
+    out.z0 = z0;
+    const int64_t bx0 = x0 >> 3, by0 = y0 >> 3, bz0 = z0 >> 3;
+    const int cx = int(((x0 + nx - 1) >> 3) - bx0) + 1, cy = int(((y0 + ny - 1) >> 3) - by0) + 1,
+              cz = int(((z0 + nz - 1) >> 3) - bz0) + 1;
+    const uint64_t* words[2][2][2] = {};
+    int uniform = -1;
+    for (int a = 0; a < cx; ++a)
+        for (int b = 0; b < cy; ++b)
+            for (int c = 0; c < cz; ++c) words[a][b][c] = brickWords(bx0 + a, by0 + b, bz0 + c, uniform);
+    out.uniform = cx * cy * cz == 1 ? uniform : -1;
+    // OpenVDB leaf order: word x & 7, byte y & 7 holds the 8 voxels along z.
+    const int sz = int(z0 & 7);
+    const uint32_t keep = (1u << nz) - 1u;
+    for (int i = 0; i < nx; ++i) {
+        const int64_t x = x0 + i;
+        const int a = int((x >> 3) - bx0), wx = int(x & 7);
+        for (int j = 0; j < ny; ++j) {
+            const int64_t y = y0 + j;
+            const int b = int((y >> 3) - by0), sy = int(y & 7) << 3;
+            uint32_t row = uint32_t((words[a][b][0][wx] >> sy) & 0xffu) >> sz;
+            if (cz == 2) row |= uint32_t((words[a][b][1][wx] >> sy) & 0xffu) << (8 - sz);
+            out.rows[i][j] = row & keep;
+        }
+    }
 }
 
 namespace {
@@ -149,45 +197,16 @@ Taps boxTentTaps(double p, double h) {
     return t;
 }
 
-}  // namespace
-
-double EntryGrid::smoothed(const glm::dvec3& p, double h) const {
-    const Taps tx = boxTentTaps(p.x, h), ty = boxTentTaps(p.y, h), tz = boxTentTaps(p.z, h);
-    const int64_t lastX = tx.first + tx.count - 1, lastY = ty.first + ty.count - 1,
-                  lastZ = tz.first + tz.count - 1;
-    if ((tx.first >> 3) == (lastX >> 3) && (ty.first >> 3) == (lastY >> 3) &&
-        (tz.first >> 3) == (lastZ >> 3)) {
-        // Every tap in one brick: one table read, then bits from the leaf's words.
-        const int64_t bx = (tx.first >> 3) - mBrickLo[0], by = (ty.first >> 3) - mBrickLo[1],
-                      bz = (tz.first >> 3) - mBrickLo[2];
-        if (bx < 0 || by < 0 || bz < 0 || bx >= mBrickDims[0] || by >= mBrickDims[1] ||
-            bz >= mBrickDims[2])
-            return 0.0;
-        const int32_t b = mBricks[size_t(bx + mBrickDims[0] * (by + mBrickDims[1] * bz))];
-        if (b == kEmpty) return 0.0;
-        if (b == kFull) return 1.0;
-        const auto& words = mLeaves[size_t(b)];
-        double sum = 0.0;
-        for (int i = 0; i < tx.count; ++i) {
-            const uint64_t w = words[size_t((tx.first + i) & 7)];
-            double plane = 0.0;
-            for (int j = 0; j < ty.count; ++j) {
-                const uint64_t row = w >> (((ty.first + j) & 7) << 3);
-                double r = 0.0;
-                for (int k = 0; k < tz.count; ++k) r += tz.w[k] * double((row >> ((tz.first + k) & 7)) & 1u);
-                plane += ty.w[j] * r;
-            }
-            sum += tx.w[i] * plane;
-        }
-        return sum;
-    }
+/// The separable sum of the taps over the gathered block, in the order tx, ty, tz (the order
+/// every evaluation of the kernel keeps, so that the same taps give the same double).
+double tapSum(const EntryGrid::Block& b, const Taps& tx, const Taps& ty, const Taps& tz) {
     double sum = 0.0;
     for (int i = 0; i < tx.count; ++i) {
         double plane = 0.0;
         for (int j = 0; j < ty.count; ++j) {
+            const uint32_t row = b.rows[tx.first + i - b.x0][ty.first + j - b.y0] >> (tz.first - b.z0);
             double r = 0.0;
-            for (int k = 0; k < tz.count; ++k)
-                r += tz.w[k] * double(voxel(tx.first + i, ty.first + j, tz.first + k));
+            for (int k = 0; k < tz.count; ++k) r += tz.w[k] * double((row >> k) & 1u);
             plane += ty.w[j] * r;
         }
         sum += tx.w[i] * plane;
@@ -195,11 +214,48 @@ double EntryGrid::smoothed(const glm::dvec3& p, double h) const {
     return sum;
 }
 
+bool oneBrick(const Taps& t) { return (t.first >> 3) == ((t.first + t.count - 1) >> 3); }
+
+}  // namespace
+
+double EntryGrid::smoothed(const glm::dvec3& p, double h) const {
+    const Taps tx = boxTentTaps(p.x, h), ty = boxTentTaps(p.y, h), tz = boxTentTaps(p.z, h);
+    Block b;
+    gather(tx.first, ty.first, tz.first, tx.count, ty.count, tz.count, b);
+    // Inside one empty brick or full tile the value is exact, not a sum of rounded weights.
+    if (b.uniform >= 0) return double(b.uniform);
+    return tapSum(b, tx, ty, tz);
+}
+
 glm::dvec3 EntryGrid::filteredGradient(const glm::dvec3& p) const {
     const double h = kGradientHalfWidth;
-    return 0.5 * glm::dvec3(smoothed(p + glm::dvec3(1, 0, 0), h) - smoothed(p - glm::dvec3(1, 0, 0), h),
-                            smoothed(p + glm::dvec3(0, 1, 0), h) - smoothed(p - glm::dvec3(0, 1, 0), h),
-                            smoothed(p + glm::dvec3(0, 0, 1), h) - smoothed(p - glm::dvec3(0, 0, 1), h));
+    // Taps of each axis at p - 1, p and p + 1 (index 0, 1, 2); every evaluation point moves
+    // along one axis only. Their union spans at most 6 voxels per axis.
+    Taps t[3][3];
+    int64_t lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+        t[a][0] = boxTentTaps(p[a] - 1.0, h);
+        t[a][1] = boxTentTaps(p[a], h);
+        t[a][2] = boxTentTaps(p[a] + 1.0, h);
+        lo[a] = t[a][0].first;
+        hi[a] = t[a][2].first + t[a][2].count - 1;
+    }
+    Block b;
+    gather(lo[0], lo[1], lo[2], int(hi[0] - lo[0] + 1), int(hi[1] - lo[1] + 1),
+           int(hi[2] - lo[2] + 1), b);
+    // smoothed() at the point whose axis a is at offset s (0: -1, 2: +1), bit for bit.
+    const auto at = [&](int a, int s) {
+        const Taps& tx = t[0][a == 0 ? s : 1];
+        const Taps& ty = t[1][a == 1 ? s : 1];
+        const Taps& tz = t[2][a == 2 ? s : 1];
+        if (oneBrick(tx) && oneBrick(ty) && oneBrick(tz)) {
+            int uniform = -1;
+            brickWords(tx.first >> 3, ty.first >> 3, tz.first >> 3, uniform);
+            if (uniform >= 0) return double(uniform);
+        }
+        return tapSum(b, tx, ty, tz);
+    };
+    return 0.5 * glm::dvec3(at(0, 2) - at(0, 0), at(1, 2) - at(1, 0), at(2, 2) - at(2, 0));
 }
 
 bool EntryGrid::dualOccupied(int64_t bx, int64_t by, int64_t bz) const {

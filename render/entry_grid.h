@@ -19,6 +19,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -62,14 +63,33 @@ public:
     }
     /// The trilinearly interpolated mask (0..1) at index position p. Pure, thread-safe.
     double interpolated(const glm::dvec3& p) const;
+    /// interpolated(p) >= 0.5, the march's test: decided from the stencil's 8 bits alone where
+    /// they are all clear or all set (the value is then exactly 0 or 1), inline.
+    bool inside(const glm::dvec3& p) const;
     /// The mean of interpolated() at the 8 points p + (+-h, +-h, +-h), h in [0, 1], evaluated
     /// directly as a separable kernel of at most 4 taps per axis.
     double smoothed(const glm::dvec3& p, double h) const;
     /// The filtered mask (see the file comment): smoothed(p, 0.5). Pure, thread-safe.
     double filtered(const glm::dvec3& p) const { return smoothed(p, kFilterHalfWidth); }
     /// The normal's gradient: central differences at +-1 voxel of smoothed(p, 0.75), per index
-    /// axis (a wider kernel than filtered(): normals need more averaging than positions).
+    /// axis (a wider kernel than filtered(): normals need more averaging than positions). The six
+    /// values are those of smoothed(), bit for bit, read from one gathered block.
     glm::dvec3 filteredGradient(const glm::dvec3& p) const;
+
+    /// The voxels of a box of at most 8 per axis, as rows along z: bit k of rows[i][j] is
+    /// voxel(x0 + i, y0 + j, z0 + k). `uniform` is 0 or 1 when the box lies in one brick that is
+    /// empty (or outside the table) or a full tile, and -1 otherwise.
+    struct Block {
+        int64_t x0 = 0, y0 = 0, z0 = 0;
+        int uniform = -1;
+        uint32_t rows[8][8];  ///< only [0, nx) x [0, ny) is written
+        bool bit(int64_t x, int64_t y, int64_t z) const {
+            return (rows[x - x0][y - y0] >> (z - z0)) & 1u;
+        }
+    };
+    /// Gathers the box [x0, x0 + nx) x [y0, y0 + ny) x [z0, z0 + nz), 1 <= n <= 8, reading each
+    /// brick it spans (at most 2 per axis) once.
+    void gather(int64_t x0, int64_t y0, int64_t z0, int nx, int ny, int nz, Block& out) const;
     static constexpr double kFilterHalfWidth = 0.5, kGradientHalfWidth = 0.75;
 
     /// Dual-brick occupancy (see the file comment): dual brick (bx, by, bz) in absolute brick
@@ -87,6 +107,9 @@ public:
 
 private:
     static constexpr int32_t kEmpty = -1, kFull = -2;
+    /// The 8 words of absolute brick (bx, by, bz): a leaf's, or all zeros (empty, outside the
+    /// table) or all ones (a full tile); `uniform` as in Block for this brick alone.
+    const uint64_t* brickWords(int64_t bx, int64_t by, int64_t bz, int& uniform) const;
     Dims mDims;
     Geometry mGeometry;
     glm::dmat4 mWorldFromVoxel{1.0}, mVoxelFromWorld{1.0};
@@ -98,5 +121,22 @@ private:
     std::vector<std::array<uint64_t, 8>> mLeaves;
     std::vector<uint8_t> mDual;  ///< over brickLo - 1 .. brickLo + brickDims (absolute)
 };
+
+inline bool EntryGrid::inside(const glm::dvec3& p) const {
+    const int64_t x = int64_t(std::floor(p.x)), y = int64_t(std::floor(p.y)), z = int64_t(std::floor(p.z));
+    if ((x & 7) == 7 || (y & 7) == 7 || (z & 7) == 7) return interpolated(p) >= 0.5;
+    const int64_t bx = (x >> 3) - mBrickLo[0], by = (y >> 3) - mBrickLo[1], bz = (z >> 3) - mBrickLo[2];
+    if (bx < 0 || by < 0 || bz < 0 || bx >= mBrickDims[0] || by >= mBrickDims[1] || bz >= mBrickDims[2])
+        return false;
+    const int32_t b = mBricks[size_t(bx + mBrickDims[0] * (by + mBrickDims[1] * bz))];
+    if (b < 0) return b == kFull;
+    const auto& w = mLeaves[size_t(b)];
+    const int shift = int((y & 7) << 3 | (z & 7));
+    // Bits 0, 1 (z, z + 1) and 8, 9 (y + 1) of the words of x and x + 1.
+    const uint64_t bits = ((w[size_t(x & 7)] >> shift) & 0x303u) | (((w[size_t((x & 7) + 1)] >> shift) & 0x303u) << 2);
+    if (bits == 0) return false;
+    if (bits == 0xf0fu) return true;
+    return interpolated(p) >= 0.5;
+}
 
 }  // namespace cryoatlas::render

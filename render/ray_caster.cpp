@@ -25,6 +25,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 struct EntryRay {
     const RenderEntry* entry = nullptr;
     glm::dvec3 o{0.0}, d{0.0};
+    glm::dvec3 invD{0.0};    ///< 1 / d per axis (infinite where d is 0)
     double len = 1.0;        ///< |d|: index units per mm along this ray
     double tStart = 0.0, tEnd = 0.0;
     bool startsAtRayStart = false;  ///< tStart is the ray's own start (camera or cut)
@@ -35,6 +36,10 @@ struct Context {
     const Scene& scene;
     const std::vector<RenderEntry>& entries;
     std::vector<glm::dmat3> indexFromWorld;  ///< linear part of each entry's voxelFromWorld
+    /// Entries on the same grid share one index-space ray: geometry[i] is entry i's slot in
+    /// voxelFromWorld, the distinct matrices.
+    std::vector<size_t> geometry;
+    std::vector<glm::dmat4> voxelFromWorld;
     /// World box around every entry's reach (its voxels' cubes plus the interpolation margin):
     /// rays that miss it skip all per-entry work.
     glm::dvec3 reachMin{0.0}, reachMax{0.0};
@@ -80,7 +85,7 @@ bool slab(EntryRay& er, const glm::dvec3& lo, const glm::dvec3& hi, double t0, d
             if (er.o[a] < lo[a] || er.o[a] > hi[a]) return false;
             continue;
         }
-        double ta = (lo[a] - er.o[a]) / er.d[a], tb = (hi[a] - er.o[a]) / er.d[a];
+        double ta = (lo[a] - er.o[a]) * er.invD[a], tb = (hi[a] - er.o[a]) * er.invD[a];
         if (ta > tb) std::swap(ta, tb);
         if (ta > enter) {
             enter = ta;
@@ -115,7 +120,7 @@ void walkBricks(const EntryRay& er, double tBegin, double tEnd, double shift, in
         for (int a = 0; a < 3; ++a) {
             if (er.d[a] == 0.0) continue;
             const double face = (er.d[a] > 0.0 ? double(c[a] + 1) : double(c[a])) * 8.0 - shift;
-            const double ta = (face - er.o[a]) / er.d[a];
+            const double ta = (face - er.o[a]) * er.invD[a];
             if (ta < tOut) {
                 tOut = ta;
                 axisOut = a;
@@ -338,7 +343,7 @@ std::optional<Hit> marchRefined(const Context& ctx, const EntryRay& er, double t
             if (t >= tOut) return true;
             if (t > tEnd) return false;
             ++n.samples;
-            if (g.interpolated(er.o + t * er.d) >= 0.5) {
+            if (g.inside(er.o + t * er.d)) {
                 Hit hit;
                 hit.sample = k;
                 if (!havePrev) {
@@ -478,7 +483,9 @@ bool meetsBox(const Ray& ray, const glm::dvec3& lo, const glm::dvec3& hi, double
 
 /// Per-thread buffers, so that a ray allocates nothing once they have grown.
 struct Scratch {
-    std::vector<std::pair<EntryRay, size_t>> rays;
+    std::vector<EntryRay> rays;                    ///< per entry that the ray meets
+    std::vector<std::pair<double, size_t>> order;  ///< (tStart, entry index), sorted
+    std::vector<EntryRay> grids;                   ///< the ray in each distinct grid's index space
     std::vector<Hit> hits;
 };
 
@@ -539,16 +546,25 @@ const std::vector<Hit>& traceHits(const Context& ctx, const Ray& ray, RenderStat
         }
     }
 
-    std::vector<std::pair<EntryRay, size_t>>& rays = scratch.rays;
-    rays.clear();
+    // The ray in each distinct grid's index space, once per ray.
+    scratch.grids.resize(ctx.voxelFromWorld.size());
+    for (size_t g = 0; g < ctx.voxelFromWorld.size(); ++g) {
+        EntryRay& gr = scratch.grids[g];
+        gr.o = glm::dvec3(ctx.voxelFromWorld[g] * glm::dvec4(ray.origin, 1.0));
+        gr.d = glm::dmat3(ctx.voxelFromWorld[g]) * ray.dir;
+        gr.len = glm::length(gr.d);
+        gr.invD = 1.0 / gr.d;
+    }
+    std::vector<EntryRay>& rays = scratch.rays;
+    rays.resize(ctx.entries.size());
+    std::vector<std::pair<double, size_t>>& order = scratch.order;
+    order.clear();
     for (size_t i = 0; i < ctx.entries.size(); ++i) {
         const RenderEntry& e = ctx.entries[i];
         if (e.mask->empty()) continue;
-        EntryRay er;
+        EntryRay& er = rays[i];
+        er = scratch.grids[ctx.geometry[i]];
         er.entry = &e;
-        er.o = glm::dvec3(e.mask->voxelFromWorld() * glm::dvec4(ray.origin, 1.0));
-        er.d = ctx.indexFromWorld[i] * ray.dir;
-        er.len = glm::length(er.d);
         if (!(er.len > 0.0) || !std::isfinite(er.len)) continue;
         if (!std::isfinite(er.o.x) || !std::isfinite(er.o.y) || !std::isfinite(er.o.z)) continue;
         // Refined: where the interpolated mask can be non-zero; blocky: the voxel cubes.
@@ -557,16 +573,14 @@ const std::vector<Hit>& traceHits(const Context& ctx, const Ray& ray, RenderStat
                             double(e.mask->lo()[2]) - pad);
         const glm::dvec3 hi(double(e.mask->hi()[0]) + pad, double(e.mask->hi()[1]) + pad,
                             double(e.mask->hi()[2]) + pad);
-        if (slab(er, lo, hi, t0, t1)) rays.emplace_back(er, i);
+        if (slab(er, lo, hi, t0, t1)) order.emplace_back(er.tStart, i);
     }
-    std::sort(rays.begin(), rays.end(), [](const auto& a, const auto& b) {
-        return a.first.tStart < b.first.tStart ||
-               (a.first.tStart == b.first.tStart && a.second < b.second);
-    });
+    std::sort(order.begin(), order.end());
 
     double tOpaque = t1;
-    for (const auto& [er, index] : rays) {
-        if (er.tStart > tOpaque) break;
+    for (const auto& [tStart, index] : order) {
+        if (tStart > tOpaque) break;
+        const EntryRay& er = rays[index];
         const RenderEntry& e = *er.entry;
         Hit hit;
         hit.entry = &e;
@@ -622,7 +636,7 @@ Context makeContext(const Scene& scene, const std::vector<RenderEntry>& entries)
     if (!(scene.light.attenuationMm >= 0.0) || !std::isfinite(scene.light.attenuationMm))
         throw InputError("light.attenuation_mm must be a finite number of mm, 0 or more (0: no "
                          "fall-off)");
-    Context ctx{scene, entries, {}, glm::dvec3(0.0), glm::dvec3(0.0), {}, {}};
+    Context ctx{scene, entries, {}, {}, {}, glm::dvec3(0.0), glm::dvec3(0.0), {}, {}};
     for (const RenderEntry& e : entries) {
         if (!e.mask) throw UsageError("entry '" + e.name + "' has no mask");
         if (e.surface == SurfaceSource::Ellipsoids && (e.ellipsoids.empty() || !e.surfaceField))
@@ -630,6 +644,10 @@ Context makeContext(const Scene& scene, const std::vector<RenderEntry>& entries)
         if ((e.surface == SurfaceSource::Threshold || e.normal != NormalSource::Mask) && !e.surfaceField)
             throw UsageError("entry '" + e.name + "': sources are not resolved");
         ctx.indexFromWorld.push_back(glm::dmat3(e.mask->voxelFromWorld()));
+        const glm::dmat4& m = e.mask->voxelFromWorld();
+        const auto same = std::find(ctx.voxelFromWorld.begin(), ctx.voxelFromWorld.end(), m);
+        ctx.geometry.push_back(size_t(same - ctx.voxelFromWorld.begin()));
+        if (same == ctx.voxelFromWorld.end()) ctx.voxelFromWorld.push_back(m);
         const glm::dvec3 sp = e.textureField ? e.textureField->geometry().spacing : glm::dvec3(0.0);
         ctx.textureDepthMm.push_back(std::min({sp.x, sp.y, sp.z}));
     }
