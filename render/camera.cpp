@@ -177,4 +177,20 @@ Ray Camera::ray(double px, double py) const {
     return r;
 }
 
+bool Camera::project(const glm::dvec3& x, glm::dvec2& pixel) const {
+    const glm::dvec3 v = x - mEye;
+    double sx = glm::dot(v, mRight), sy = glm::dot(v, mUp);
+    if (mProjection == Projection::Perspective) {
+        const double depth = glm::dot(v, mForward);
+        if (!(depth > 0.0)) return false;
+        sx /= depth;
+        sy /= depth;
+    }
+    const glm::dvec2 p((sx / (mHalfHeight * mAspect) + 1.0) * 0.5 * mWidth,
+                       (1.0 - sy / mHalfHeight) * 0.5 * mHeight);
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) return false;
+    pixel = p;
+    return true;
+}
+
 }  // namespace cryoatlas::render

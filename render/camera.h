@@ -34,6 +34,10 @@ public:
 
     /// The ray through image point (px, py), in pixels from the top-left corner. Pure.
     Ray ray(double px, double py) const;
+    /// The inverse of ray(): the image point whose ray passes through world point `x`; false
+    /// (and `pixel` untouched) when no ray does, x being on or behind the eye's plane
+    /// (perspective) or the result not finite.
+    bool project(const glm::dvec3& x, glm::dvec2& pixel) const;
 
     const glm::dvec3& eye() const { return mEye; }
     const glm::dvec3& forward() const { return mForward; }

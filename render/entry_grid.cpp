@@ -107,25 +107,16 @@ double EntryGrid::interpolated(const glm::dvec3& p) const {
         const int shift = int((y & 7) << 3 | (z & 7));
         const uint64_t w0 = w[size_t(x & 7)] >> shift, w1 = w[size_t((x & 7) + 1)] >> shift;
         // Bits 0, 1 (z, z + 1) and 8, 9 (y + 1) of each word.
-        const double c000 = double(w0 & 1), c001 = double((w0 >> 1) & 1), c010 = double((w0 >> 8) & 1),
-                     c011 = double((w0 >> 9) & 1), c100 = double(w1 & 1), c101 = double((w1 >> 1) & 1),
-                     c110 = double((w1 >> 8) & 1), c111 = double((w1 >> 9) & 1);
-        const double c00 = c000 + fx * (c100 - c000), c10 = c010 + fx * (c110 - c010),
-                     c01 = c001 + fx * (c101 - c001), c11 = c011 + fx * (c111 - c011);
-        const double c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
-        return c0 + fz * (c1 - c0);
+        return trilinear(double(w0 & 1), double((w0 >> 1) & 1), double((w0 >> 8) & 1),
+                         double((w0 >> 9) & 1), double(w1 & 1), double((w1 >> 1) & 1),
+                         double((w1 >> 8) & 1), double((w1 >> 9) & 1), fx, fy, fz);
     }
     // The stencil crosses a brick face: the (at most 8) bricks it spans, each read once.
     Block b;
     gather(x, y, z, 2, 2, 2, b);
-    const double c000 = b.bit(x, y, z), c100 = b.bit(x + 1, y, z), c010 = b.bit(x, y + 1, z),
-                 c110 = b.bit(x + 1, y + 1, z), c001 = b.bit(x, y, z + 1),
-                 c101 = b.bit(x + 1, y, z + 1), c011 = b.bit(x, y + 1, z + 1),
-                 c111 = b.bit(x + 1, y + 1, z + 1);
-    const double c00 = c000 + fx * (c100 - c000), c10 = c010 + fx * (c110 - c010),
-                 c01 = c001 + fx * (c101 - c001), c11 = c011 + fx * (c111 - c011);
-    const double c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
-    return c0 + fz * (c1 - c0);
+    return trilinear(b.bit(x, y, z), b.bit(x, y, z + 1), b.bit(x, y + 1, z), b.bit(x, y + 1, z + 1),
+                     b.bit(x + 1, y, z), b.bit(x + 1, y, z + 1), b.bit(x + 1, y + 1, z),
+                     b.bit(x + 1, y + 1, z + 1), fx, fy, fz);
 }
 
 const uint64_t* EntryGrid::brickWords(int64_t bx, int64_t by, int64_t bz, int& uniform) const {
@@ -183,7 +174,7 @@ struct Taps {
     double w[4] = {0.0, 0.0, 0.0, 0.0};
 };
 
-Taps boxTentTaps(double p, double h) {
+inline Taps boxTentTaps(double p, double h) {
     Taps t;
     const double a = p - h, b = p + h;
     const double a0 = std::floor(a), b0 = std::floor(b);
@@ -198,20 +189,39 @@ Taps boxTentTaps(double p, double h) {
 }
 
 /// The separable sum of the taps over the gathered block, in the order tx, ty, tz (the order
-/// every evaluation of the kernel keeps, so that the same taps give the same double).
-double tapSum(const EntryGrid::Block& b, const Taps& tx, const Taps& ty, const Taps& tz) {
+/// every evaluation of the kernel keeps, so that the same taps give the same double). NX, NY, NZ:
+/// the tap counts when known at compile time (0: the taps' own).
+template <int NX, int NY, int NZ>
+double tapSumOf(const EntryGrid::Block& b, const Taps& tx, const Taps& ty, const Taps& tz) {
+    const int nx = NX ? NX : tx.count, ny = NY ? NY : ty.count, nz = NZ ? NZ : tz.count;
     double sum = 0.0;
-    for (int i = 0; i < tx.count; ++i) {
+    for (int i = 0; i < nx; ++i) {
         double plane = 0.0;
-        for (int j = 0; j < ty.count; ++j) {
+        for (int j = 0; j < ny; ++j) {
             const uint32_t row = b.rows[tx.first + i - b.x0][ty.first + j - b.y0] >> (tz.first - b.z0);
             double r = 0.0;
-            for (int k = 0; k < tz.count; ++k) r += tz.w[k] * double((row >> k) & 1u);
+            for (int k = 0; k < nz; ++k) r += tz.w[k] * double((row >> k) & 1u);
             plane += ty.w[j] * r;
         }
         sum += tx.w[i] * plane;
     }
     return sum;
+}
+
+/// tapSumOf() unrolled for the counts the filter and the gradient use (3 or 4 per axis).
+double tapSum(const EntryGrid::Block& b, const Taps& tx, const Taps& ty, const Taps& tz) {
+    const auto in34 = [](int n) { return n == 3 || n == 4; };
+    if (!in34(tx.count) || !in34(ty.count) || !in34(tz.count)) return tapSumOf<0, 0, 0>(b, tx, ty, tz);
+    switch ((tx.count - 3) << 2 | (ty.count - 3) << 1 | (tz.count - 3)) {
+        case 0: return tapSumOf<3, 3, 3>(b, tx, ty, tz);
+        case 1: return tapSumOf<3, 3, 4>(b, tx, ty, tz);
+        case 2: return tapSumOf<3, 4, 3>(b, tx, ty, tz);
+        case 3: return tapSumOf<3, 4, 4>(b, tx, ty, tz);
+        case 4: return tapSumOf<4, 3, 3>(b, tx, ty, tz);
+        case 5: return tapSumOf<4, 3, 4>(b, tx, ty, tz);
+        case 6: return tapSumOf<4, 4, 3>(b, tx, ty, tz);
+        default: return tapSumOf<4, 4, 4>(b, tx, ty, tz);
+    }
 }
 
 bool oneBrick(const Taps& t) { return (t.first >> 3) == ((t.first + t.count - 1) >> 3); }
@@ -263,6 +273,18 @@ bool EntryGrid::dualOccupied(int64_t bx, int64_t by, int64_t bz) const {
     const int64_t dx = mBrickDims[0] + 1, dy = mBrickDims[1] + 1, dz = mBrickDims[2] + 1;
     if (mEmpty || x < 0 || y < 0 || z < 0 || x >= dx || y >= dy || z >= dz) return false;
     return mDual[size_t(x + dx * (y + dy * z))] != 0;
+}
+
+EntryGrid::DualView EntryGrid::dualView(int64_t bx, int64_t by, int64_t bz) const {
+    DualView v;
+    v.x0 = bx * 8;
+    v.y0 = by * 8;
+    v.z0 = bz * 8;
+    int uniform = -1;
+    for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b)
+            for (int c = 0; c < 2; ++c) v.words[a][b][c] = brickWords(bx + a, by + b, bz + c, uniform);
+    return v;
 }
 
 bool EntryGrid::brickOccupied(int64_t bx, int64_t by, int64_t bz) const {

@@ -63,9 +63,6 @@ public:
     }
     /// The trilinearly interpolated mask (0..1) at index position p. Pure, thread-safe.
     double interpolated(const glm::dvec3& p) const;
-    /// interpolated(p) >= 0.5, the march's test: decided from the stencil's 8 bits alone where
-    /// they are all clear or all set (the value is then exactly 0 or 1), inline.
-    bool inside(const glm::dvec3& p) const;
     /// The mean of interpolated() at the 8 points p + (+-h, +-h, +-h), h in [0, 1], evaluated
     /// directly as a separable kernel of at most 4 taps per axis.
     double smoothed(const glm::dvec3& p, double h) const;
@@ -95,6 +92,17 @@ public:
     /// Dual-brick occupancy (see the file comment): dual brick (bx, by, bz) in absolute brick
     /// coordinates.
     bool dualOccupied(int64_t bx, int64_t by, int64_t bz) const;
+    /// The 8 bricks b + {0,1}^3 that the samples of dual brick b read, resolved once: the march
+    /// evaluates its samples there with interpolatedIn(), without a table lookup each.
+    struct DualView {
+        int64_t x0 = 0, y0 = 0, z0 = 0;  ///< the dual brick's first voxel, 8 b
+        const uint64_t* words[2][2][2];  ///< [x][y][z]: 8 words each (brickWords)
+    };
+    DualView dualView(int64_t bx, int64_t by, int64_t bz) const;
+    /// interpolated(p), the same double, for p in the view's dual brick (any other p goes to
+    /// interpolated()), inline: a stencil whose 8 bits are all clear or all set is 0 or 1 from
+    /// its bits alone.
+    double interpolatedIn(const DualView& v, const glm::dvec3& p) const;
     /// Brick occupancy for blocky traversal: any set voxel in brick (bx, by, bz).
     bool brickOccupied(int64_t bx, int64_t by, int64_t bz) const;
     /// The absolute brick range [brickLo, brickLo + brickDims) that the tables cover.
@@ -122,21 +130,46 @@ private:
     std::vector<uint8_t> mDual;  ///< over brickLo - 1 .. brickLo + brickDims (absolute)
 };
 
-inline bool EntryGrid::inside(const glm::dvec3& p) const {
-    const int64_t x = int64_t(std::floor(p.x)), y = int64_t(std::floor(p.y)), z = int64_t(std::floor(p.z));
-    if ((x & 7) == 7 || (y & 7) == 7 || (z & 7) == 7) return interpolated(p) >= 0.5;
-    const int64_t bx = (x >> 3) - mBrickLo[0], by = (y >> 3) - mBrickLo[1], bz = (z >> 3) - mBrickLo[2];
-    if (bx < 0 || by < 0 || bz < 0 || bx >= mBrickDims[0] || by >= mBrickDims[1] || bz >= mBrickDims[2])
-        return false;
-    const int32_t b = mBricks[size_t(bx + mBrickDims[0] * (by + mBrickDims[1] * bz))];
-    if (b < 0) return b == kFull;
-    const auto& w = mLeaves[size_t(b)];
-    const int shift = int((y & 7) << 3 | (z & 7));
-    // Bits 0, 1 (z, z + 1) and 8, 9 (y + 1) of the words of x and x + 1.
-    const uint64_t bits = ((w[size_t(x & 7)] >> shift) & 0x303u) | (((w[size_t((x & 7) + 1)] >> shift) & 0x303u) << 2);
-    if (bits == 0) return false;
-    if (bits == 0xf0fu) return true;
-    return interpolated(p) >= 0.5;
+/// The trilinear interpolation of the 8 corners cXYZ (X: x + 1, ...) at fractions f, in the one
+/// order every evaluation keeps.
+inline double trilinear(double c000, double c001, double c010, double c011, double c100,
+                        double c101, double c110, double c111, double fx, double fy, double fz) {
+    const double c00 = c000 + fx * (c100 - c000), c10 = c010 + fx * (c110 - c010),
+                 c01 = c001 + fx * (c101 - c001), c11 = c011 + fx * (c111 - c011);
+    const double c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
+    return c0 + fz * (c1 - c0);
+}
+
+inline double EntryGrid::interpolatedIn(const DualView& v, const glm::dvec3& p) const {
+    const double fx0 = std::floor(p.x), fy0 = std::floor(p.y), fz0 = std::floor(p.z);
+    const int64_t lx = int64_t(fx0) - v.x0, ly = int64_t(fy0) - v.y0, lz = int64_t(fz0) - v.z0;
+    // Rounding can put a sample on the far side of the dual brick's face.
+    if (uint64_t(lx) > 7 || uint64_t(ly) > 7 || uint64_t(lz) > 7) return interpolated(p);
+    const auto corner = [&](int64_t x, int64_t y, int64_t z) {
+        return (v.words[x >> 3][y >> 3][z >> 3][x & 7] >> ((y & 7) << 3 | (z & 7))) & 1u;
+    };
+    uint64_t c[8];  // [X Y Z] as bits 2, 1, 0 of the index
+    if (lx < 7 && ly < 7 && lz < 7) {
+        // The whole stencil in brick b.
+        const uint64_t* w = v.words[0][0][0];
+        const int shift = int(ly << 3 | lz);
+        const uint64_t w0 = w[lx] >> shift, w1 = w[lx + 1] >> shift;
+        const uint64_t bits = (w0 & 0x303u) | ((w1 & 0x303u) << 2);
+        if (bits == 0) return 0.0;
+        if (bits == 0xf0fu) return 1.0;
+        c[0] = w0 & 1u, c[1] = (w0 >> 1) & 1u, c[2] = (w0 >> 8) & 1u, c[3] = (w0 >> 9) & 1u;
+        c[4] = w1 & 1u, c[5] = (w1 >> 1) & 1u, c[6] = (w1 >> 8) & 1u, c[7] = (w1 >> 9) & 1u;
+    } else {
+        uint64_t all = 0;
+        for (int i = 0; i < 8; ++i) {
+            c[i] = corner(lx + (i >> 2), ly + ((i >> 1) & 1), lz + (i & 1));
+            all += c[i];
+        }
+        if (all == 0) return 0.0;
+        if (all == 8) return 1.0;
+    }
+    return trilinear(double(c[0]), double(c[1]), double(c[2]), double(c[3]), double(c[4]),
+                     double(c[5]), double(c[6]), double(c[7]), p.x - fx0, p.y - fy0, p.z - fz0);
 }
 
 }  // namespace cryoatlas::render

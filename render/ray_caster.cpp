@@ -11,6 +11,7 @@
 #include <tbb/parallel_for.h>
 
 #include "atlas/core/error.h"
+#include "render/entry_tiles.h"
 #include "render/image_output.h"
 #include "render/ray_hits.h"
 #include "render/shading.h"
@@ -20,6 +21,7 @@ namespace cryoatlas::render {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// An entry's view of one world ray: p(t) = o + t d in its voxel index space, t in world mm.
 struct EntryRay {
@@ -166,11 +168,11 @@ bool scalarInside(const RenderEntry& e, double v) {
     return v >= e.thresholdLo && v <= e.thresholdHi;
 }
 
-/// The 0.5 crossing of `field` in [ta, tb] (field(ta) < 0.5 <= field(tb)): bisection, then a
-/// linear step in the last bracket.
+/// The 0.5 crossing of `field` in [ta, tb] (fa = field(ta) < 0.5 <= fb = field(tb)): bisection,
+/// then a linear step in the last bracket.
 template <typename Field>
-double halfCrossing(Field&& field, double ta, double tb) {
-    double ma = field(ta) - 0.5, mb = field(tb) - 0.5;
+double halfCrossing(Field&& field, double ta, double tb, double fa, double fb) {
+    double ma = fa - 0.5, mb = fb - 0.5;
     if (ma >= 0.0) return ta;
     for (int i = 0; i < 4; ++i) {
         const double tm = 0.5 * (ta + tb);
@@ -210,25 +212,28 @@ double nearestEntry(const EntryRay& er, double tm, double tMin, Inside&& inside,
     return best;
 }
 
-/// The mask's surface in the bracket [ta, tb] of the march: the filtered mask's 0.5 crossing
-/// within a voxel of the interpolated mask's, or the latter where the filtered mask has none
-/// there (structures about a voxel thin). The filtered field is smooth, so half-voxel steps from
-/// the interpolated crossing bracket it.
-double maskCrossing(const EntryRay& er, double ta, double tb, double tMin) {
+/// The mask's surface in the bracket [ta, tb] of the march (fa, fb: the interpolated mask
+/// there): the filtered mask's 0.5 crossing within a voxel of the interpolated mask's, or the
+/// latter where the filtered mask has none there (structures about a voxel thin). The filtered
+/// field is smooth, so half-voxel steps from the interpolated crossing bracket it.
+double maskCrossing(const EntryRay& er, double ta, double tb, double fa, double fb, double tMin) {
     const EntryGrid& g = *er.entry->mask;
     const auto interpolated = [&](double t) { return g.interpolated(er.o + t * er.d); };
     const auto filtered = [&](double t) { return g.filtered(er.o + t * er.d); };
-    const double tTri = halfCrossing(interpolated, ta, tb);
+    const double tTri = halfCrossing(interpolated, ta, tb, fa, fb);
     const double step = 0.5 / er.len;
-    double t = tTri;
-    const bool in = filtered(t) >= 0.5;
+    double t = tTri, ft = filtered(t);
+    const bool in = ft >= 0.5;
     for (int k = 0; k < 2; ++k) {
         // Inside already: the crossing is nearer; outside: further along.
         const double next = in ? std::max(t - step, tMin) : t + step;
         if (next == t) break;
-        const bool nextIn = filtered(next) >= 0.5;
-        if (nextIn != in) return in ? halfCrossing(filtered, next, t) : halfCrossing(filtered, t, next);
+        const double fn = filtered(next);
+        const bool nextIn = fn >= 0.5;
+        if (nextIn != in)
+            return in ? halfCrossing(filtered, next, t, fn, ft) : halfCrossing(filtered, t, next, ft, fn);
         t = next;
+        ft = fn;
     }
     return tTri;
 }
@@ -243,15 +248,16 @@ std::pair<double, double> narrow(Inside&& inside, double ta, double tb) {
     return {ta, tb};
 }
 
-/// Locates the surface in the bracket [ta, tb] of the entry's march, never outside
+/// Locates the surface in the bracket [ta, tb] of the entry's march (fa, fb: the interpolated
+/// mask there), never outside
 /// [tMin, tMax] (the entry's part of the kept ray: a refined surface must not reach into
 /// cut-away space) nor more than 2 voxels outside the bracket.
-double refine(const Context& ctx, const EntryRay& er, double ta, double tb, double tMin,
-              double tMax, RenderStats& n) {
+double refine(const Context& ctx, const EntryRay& er, double ta, double tb, double fa, double fb,
+              double tMin, double tMax, RenderStats& n) {
     const Quality& q = ctx.scene.quality;
     if (!q.refine) return tb;
     const RenderEntry& e = *er.entry;
-    const double tm = maskCrossing(er, ta, tb, tMin);
+    const double tm = maskCrossing(er, ta, tb, fa, fb, tMin);
     double t = std::numeric_limits<double>::quiet_NaN();
     if (e.surface == SurfaceSource::Ellipsoids) {
         const SourceField& f = *e.surfaceField;
@@ -322,6 +328,7 @@ std::optional<Hit> marchRefined(const Context& ctx, const EntryRay& er, double t
     int64_t k = samples.first;
     bool havePrev = k > 0;
     double tPrev = havePrev ? at(k - 1) : 0.0;
+    double vPrev = kNaN;  // the interpolated mask at tPrev, where the march evaluated it
     if (k >= samples.end || at(k) > tEnd) return std::nullopt;
     // Half a sample before the first: the walk's first brick then holds it.
     const double tBegin = k > 0 ? std::max(er.tStart, at(k) - 0.5 * h) : er.tStart;
@@ -334,16 +341,19 @@ std::optional<Hit> marchRefined(const Context& ctx, const EntryRay& er, double t
                 k = std::min(kOut, samples.end);
                 havePrev = true;
                 tPrev = at(k - 1);
+                vPrev = kNaN;
             }
             return k < samples.end;
         }
         ++n.bricksVisited;
+        const EntryGrid::DualView view = g.dualView(c[0], c[1], c[2]);
         for (; k < samples.end; ++k) {
             const double t = at(k);
             if (t >= tOut) return true;
             if (t > tEnd) return false;
             ++n.samples;
-            if (g.inside(er.o + t * er.d)) {
+            const double v = g.interpolatedIn(view, er.o + t * er.d);
+            if (v >= 0.5) {
                 Hit hit;
                 hit.sample = k;
                 if (!havePrev) {
@@ -351,13 +361,15 @@ std::optional<Hit> marchRefined(const Context& ctx, const EntryRay& er, double t
                     hit.t = t;
                     hit.cutFace = er.startsAtRayStart;
                 } else {
-                    hit.t = refine(ctx, er, tPrev, t, er.tStart, er.tEnd, n);
+                    if (std::isnan(vPrev)) vPrev = g.interpolated(er.o + tPrev * er.d);
+                    hit.t = refine(ctx, er, tPrev, t, vPrev, v, er.tStart, er.tEnd, n);
                 }
                 result = hit;
                 return false;
             }
             havePrev = true;
             tPrev = t;
+            vPrev = v;
         }
         return false;
     });
@@ -516,8 +528,8 @@ struct Scratch {
     hit.colour = shadePhong(ctx.scene.light, albedo, hit.normal, ray.dir, hit.t);
 }
 
-/// The ray's hits into scratch.hits (ray_hits.h): for the whole ray the visible hits, nearest
-/// first; for a part of z every hit found in the part (unordered), for deep_image.h to merge.
+/// The ray's hits into scratch.hits (ray_hits.h), among the `candidates` (entry_tiles.h; null:
+/// every entry): for the whole ray the visible hits, nearest first; for a part of z every hit found in the part (unordered), for deep_image.h to merge.
 /// Entries are marched nearest first, each only as far as a hit could still be in front of the
 /// nearest opaque hit so far (tOpaque). A hit lies within 2 voxels of its sample's bracket
 /// (refine), so a march can stop 1 step and 2 voxels past tOpaque. In a part of z, an opaque
@@ -525,9 +537,13 @@ struct Scratch {
 /// inside it), but the first lies at most 1 step and 4 voxels further (it comes from an earlier
 /// sample), so the part's tOpaque is that far behind the hit; and a part keeps every hit it
 /// finds, since only the merge knows which is each entry's first.
-const std::vector<Hit>& traceHits(const Context& ctx, const Ray& ray, RenderStats& n, Scratch& scratch) {
+const std::vector<Hit>& traceHits(const Context& ctx, const Ray& ray, const uint64_t* candidates,
+                                  RenderStats& n, Scratch& scratch) {
     std::vector<Hit>& hits = scratch.hits;
     hits.clear();
+    const size_t words = (ctx.entries.size() + 63) / 64;
+    if (candidates && std::all_of(candidates, candidates + words, [](uint64_t w) { return w == 0; }))
+        return hits;
     double t0, t1;
     glm::dvec3 cutNormal = -ray.dir;
     if (!clipToCuts(ctx.scene.cuts, ray, t0, t1, cutNormal)) return hits;
@@ -560,6 +576,7 @@ const std::vector<Hit>& traceHits(const Context& ctx, const Ray& ray, RenderStat
     std::vector<std::pair<double, size_t>>& order = scratch.order;
     order.clear();
     for (size_t i = 0; i < ctx.entries.size(); ++i) {
+        if (candidates && !((candidates[i / 64] >> (i % 64)) & 1u)) continue;
         const RenderEntry& e = ctx.entries[i];
         if (e.mask->empty()) continue;
         EntryRay& er = rays[i];
@@ -676,7 +693,7 @@ RayHit traceRay(const Scene& scene, const std::vector<RenderEntry>& entries, con
     const Context ctx = makeContext(scene, entries);
     RenderStats n;
     Scratch scratch;
-    const std::vector<Hit>& hits = traceHits(ctx, ray, n, scratch);
+    const std::vector<Hit>& hits = traceHits(ctx, ray, nullptr, n, scratch);
     RayHit out;
     if (hits.empty()) return out;
     out.hit = true;
@@ -738,6 +755,7 @@ RenderResult renderScene(const Scene& scene, const std::vector<RenderEntry>& ent
         (!coarse || coarse->width != coarseSize.width || coarse->height != coarseSize.height))
         throw UsageError("the rest pass of a frame needs the coarse pass of the same frame");
     const Camera camera(scene.camera, entriesBounds(entries), w, h);
+    const EntryTiles tiles(camera, entries, w, h);
     const Dims2 size = passSize(pass, w, h);
     RenderImage img = blankImage(size.width, size.height);
     const int side = raysPerSide(scene);
@@ -777,7 +795,8 @@ RenderResult renderScene(const Scene& scene, const std::vector<RenderEntry>& ent
                 pixel.clear();
                 for (int sy = 0; sy < side; ++sy)
                     for (int sx = 0; sx < side; ++sx)
-                        pixel.addRay(traceHits(ctx, pixelRay(camera, x, y, sx, sy, side), n, scratch),
+                        pixel.addRay(traceHits(ctx, pixelRay(camera, x, y, sx, sy, side),
+                                               tiles.at(x, y), n, scratch),
                                      background);
                 pixel.write(img, p);
                 ++rowPixels[size_t(row)];
@@ -807,6 +826,7 @@ RenderStats traceFrameHits(const Scene& scene, const std::vector<RenderEntry>& e
     ctx.part = part;
     const int w = scene.image.width, h = scene.image.height;
     const Camera camera(scene.camera, entriesBounds(entries), w, h);
+    const EntryTiles tiles(camera, entries, w, h);
     const int side = raysPerSide(scene);
     std::vector<RenderStats> rowCounters(static_cast<size_t>(h));
     const auto prepared = Clock::now();
@@ -820,7 +840,8 @@ RenderStats traceFrameHits(const Scene& scene, const std::vector<RenderEntry>& e
                 for (int sy = 0; sy < side; ++sy)
                     for (int sx = 0; sx < side; ++sx)
                         sink(first + size_t(sy * side + sx),
-                             traceHits(ctx, pixelRay(camera, x, y, sx, sy, side), n, scratch));
+                             traceHits(ctx, pixelRay(camera, x, y, sx, sy, side), tiles.at(x, y),
+                                       n, scratch));
             }
         }
     });
