@@ -275,6 +275,35 @@ bool EntryGrid::dualOccupied(int64_t bx, int64_t by, int64_t bz) const {
     return mDual[size_t(x + dx * (y + dy * z))] != 0;
 }
 
+EntryGrid::Cell EntryGrid::interpolatedCell(const glm::dvec3& p) const {
+    Cell cell;
+    for (int a = 0; a < 3; ++a) cell.i0[a] = int64_t(std::floor(p[a]));
+    Block b;
+    gather(cell.i0[0], cell.i0[1], cell.i0[2], 2, 2, 2, b);
+    for (int i = 0; i < 8; ++i) cell.g[i] = double((b.rows[i >> 2][(i >> 1) & 1] >> (i & 1)) & 1u);
+    return cell;
+}
+
+EntryGrid::Cell EntryGrid::filteredCell(const glm::dvec3& p) const {
+    Cell cell;
+    cell.offset = 0.5;
+    for (int a = 0; a < 3; ++a) cell.i0[a] = int64_t(std::floor(p[a] - 0.5));
+    Block b;
+    gather(cell.i0[0], cell.i0[1], cell.i0[2], 3, 3, 3, b);
+    // Set voxels in each 2x2x2 corner block: pairs along z, then y, then x (exact integers).
+    int pz[3][3][2], py[3][2][2];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            for (int c = 0; c < 2; ++c) pz[i][j][c] = int((b.rows[i][j] >> c) & 1u) + int((b.rows[i][j] >> (c + 1)) & 1u);
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 2; ++j)
+            for (int c = 0; c < 2; ++c) py[i][j][c] = pz[i][j][c] + pz[i][j + 1][c];
+    for (int x = 0; x < 2; ++x)
+        for (int y = 0; y < 2; ++y)
+            for (int z = 0; z < 2; ++z) cell.g[x << 2 | y << 1 | z] = double(py[x][y][z] + py[x + 1][y][z]) * 0.125;
+    return cell;
+}
+
 EntryGrid::DualView EntryGrid::dualView(int64_t bx, int64_t by, int64_t bz) const {
     DualView v;
     v.x0 = bx * 8;

@@ -30,6 +30,16 @@
 
 namespace cryoatlas::render {
 
+/// The trilinear interpolation of the 8 corners cXYZ (X: x + 1, ...) at fractions f, in the one
+/// order every evaluation keeps.
+inline double trilinear(double c000, double c001, double c010, double c011, double c100,
+                        double c101, double c110, double c111, double fx, double fy, double fz) {
+    const double c00 = c000 + fx * (c100 - c000), c10 = c010 + fx * (c110 - c010),
+                 c01 = c001 + fx * (c101 - c001), c11 = c011 + fx * (c111 - c011);
+    const double c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
+    return c0 + fz * (c1 - c0);
+}
+
 class EntryGrid {
 public:
     /// Flattens `grid` (active voxels must lie in [0, dims)); InputError otherwise. Threaded over
@@ -66,8 +76,36 @@ public:
     /// The mean of interpolated() at the 8 points p + (+-h, +-h, +-h), h in [0, 1], evaluated
     /// directly as a separable kernel of at most 4 taps per axis.
     double smoothed(const glm::dvec3& p, double h) const;
-    /// The filtered mask (see the file comment): smoothed(p, 0.5). Pure, thread-safe.
-    double filtered(const glm::dvec3& p) const { return smoothed(p, kFilterHalfWidth); }
+    /// The filtered mask (see the file comment): smoothed(p, 0.5), evaluated as the trilinear
+    /// interpolation of a grid of corner means (filteredCell). Pure, thread-safe.
+    double filtered(const glm::dvec3& p) const { return filteredCell(p).value(p); }
+
+    /// One cell of a trilinearly interpolated grid whose nodes lie at i + offset: every point p
+    /// with floor(p - offset) = i0 is interpolated from the same 8 node values, so the several
+    /// evaluations of a crossing search close together cost a few multiplications each.
+    struct Cell {
+        int64_t i0[3] = {0, 0, 0};
+        double offset = 0.0;
+        double g[8] = {};  ///< the node values, [X Y Z] as bits 2, 1, 0 of the index
+        bool contains(const glm::dvec3& p) const {
+            return int64_t(std::floor(p.x - offset)) == i0[0] && int64_t(std::floor(p.y - offset)) == i0[1] &&
+                   int64_t(std::floor(p.z - offset)) == i0[2];
+        }
+        /// The interpolated value at p; p must be contained.
+        double value(const glm::dvec3& p) const {
+            return trilinear(g[0], g[1], g[2], g[3], g[4], g[5], g[6], g[7], p.x - offset - double(i0[0]),
+                             p.y - offset - double(i0[1]), p.z - offset - double(i0[2]));
+        }
+    };
+    /// The cell of interpolated() around p (nodes at the voxels, offset 0): value() gives the
+    /// same double as interpolated().
+    Cell interpolatedCell(const glm::dvec3& p) const;
+    /// The cell of filtered() around p. smoothed(p, 0.5) puts, per axis, the weights
+    /// 0.5 (1 - f), 0.5, 0.5 f on voxels i0 .. i0 + 2 (i0 = floor(p - 0.5), f = p - 0.5 - i0):
+    /// the linear interpolation, at f, of the means of voxels i0, i0 + 1 and of i0 + 1, i0 + 2.
+    /// So the filtered mask is the trilinear interpolation of the means of the 2x2x2 voxels
+    /// around each voxel corner (offset 0.5), 8 means from 27 voxels per cell.
+    Cell filteredCell(const glm::dvec3& p) const;
     /// The normal's gradient: central differences at +-1 voxel of smoothed(p, 0.75), per index
     /// axis (a wider kernel than filtered(): normals need more averaging than positions). The six
     /// values are those of smoothed(), bit for bit, read from one gathered block.
@@ -129,16 +167,6 @@ private:
     std::vector<std::array<uint64_t, 8>> mLeaves;
     std::vector<uint8_t> mDual;  ///< over brickLo - 1 .. brickLo + brickDims (absolute)
 };
-
-/// The trilinear interpolation of the 8 corners cXYZ (X: x + 1, ...) at fractions f, in the one
-/// order every evaluation keeps.
-inline double trilinear(double c000, double c001, double c010, double c011, double c100,
-                        double c101, double c110, double c111, double fx, double fy, double fz) {
-    const double c00 = c000 + fx * (c100 - c000), c10 = c010 + fx * (c110 - c010),
-                 c01 = c001 + fx * (c101 - c001), c11 = c011 + fx * (c111 - c011);
-    const double c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
-    return c0 + fz * (c1 - c0);
-}
 
 inline double EntryGrid::interpolatedIn(const DualView& v, const glm::dvec3& p) const {
     const double fx0 = std::floor(p.x), fy0 = std::floor(p.y), fz0 = std::floor(p.z);

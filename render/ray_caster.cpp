@@ -218,8 +218,18 @@ double nearestEntry(const EntryRay& er, double tm, double tMin, Inside&& inside,
 /// field is smooth, so half-voxel steps from the interpolated crossing bracket it.
 double maskCrossing(const EntryRay& er, double ta, double tb, double fa, double fb, double tMin) {
     const EntryGrid& g = *er.entry->mask;
-    const auto interpolated = [&](double t) { return g.interpolated(er.o + t * er.d); };
-    const auto filtered = [&](double t) { return g.filtered(er.o + t * er.d); };
+    // The searches evaluate each field within about a voxel: one cell at a time serves them.
+    EntryGrid::Cell iCell = g.interpolatedCell(er.o + tb * er.d), fCell = g.filteredCell(er.o + tb * er.d);
+    const auto interpolated = [&](double t) {
+        const glm::dvec3 p = er.o + t * er.d;
+        if (!iCell.contains(p)) iCell = g.interpolatedCell(p);
+        return iCell.value(p);
+    };
+    const auto filtered = [&](double t) {
+        const glm::dvec3 p = er.o + t * er.d;
+        if (!fCell.contains(p)) fCell = g.filteredCell(p);
+        return fCell.value(p);
+    };
     const double tTri = halfCrossing(interpolated, ta, tb, fa, fb);
     const double step = 0.5 / er.len;
     double t = tTri, ft = filtered(t);
