@@ -1,4 +1,5 @@
 #include "render/entry_grid.h"
+#include "atlas/core/fast_floor.h"
 
 #include <algorithm>
 #include <cmath>
@@ -65,18 +66,59 @@ EntryGrid::EntryGrid(const openvdb::MaskGrid& grid, const Dims& dims, const Geom
                     mBricks[brickIndex(bx, by, bz)] = kFull;
     }
 
-    // Dual occupancy over absolute bricks brickLo - 1 .. brickLo + brickDims - 1.
+    // Dual occupancy over absolute bricks brickLo - 1 .. brickLo + brickDims - 1, by octants:
+    // octant (a, b, c) of dual brick D holds the samples [8 D + 4 a, 8 D + 4 a + 4) per axis,
+    // which read voxels 8 D + 4 a .. 8 D + 4 a + 4: the octants 2 D + a and 2 D + a + 1 (global
+    // octant coordinates) of the bricks D and D + 1.
+    std::vector<uint8_t> octants(mBricks.size(), 0);
+    for (size_t i = 0; i < mBricks.size(); ++i) {
+        const int32_t b = mBricks[i];
+        if (b == kEmpty) continue;
+        if (b == kFull) {
+            octants[i] = 0xff;
+            continue;
+        }
+        const auto& w = mLeaves[size_t(b)];
+        for (int a = 0; a < 2; ++a) {
+            const uint64_t any = w[size_t(4 * a)] | w[size_t(4 * a + 1)] | w[size_t(4 * a + 2)] | w[size_t(4 * a + 3)];
+            for (int yb = 0; yb < 2; ++yb)
+                for (int zc = 0; zc < 2; ++zc) {
+                    // Bytes y = 4 yb .. 4 yb + 3 of the word, their low or high nibble (z).
+                    const uint64_t sel = uint64_t(zc ? 0xf0f0f0f0u : 0x0f0f0f0fu) << (32 * yb);
+                    if (any & sel) octants[i] |= uint8_t(1u << (a << 2 | yb << 1 | zc));
+                }
+        }
+    }
+    const auto brickOctants = [&](int64_t x, int64_t y, int64_t z) -> uint8_t {
+        if (x < 0 || y < 0 || z < 0 || x >= mBrickDims[0] || y >= mBrickDims[1] || z >= mBrickDims[2]) return 0;
+        return octants[size_t(x + mBrickDims[0] * (y + mBrickDims[1] * z))];
+    };
     const int64_t dx = mBrickDims[0] + 1, dy = mBrickDims[1] + 1, dz = mBrickDims[2] + 1;
     mDual.assign(size_t(dx * dy * dz), 0);
-    for (int64_t bz = 0; bz < mBrickDims[2]; ++bz)
-        for (int64_t by = 0; by < mBrickDims[1]; ++by)
-            for (int64_t bx = 0; bx < mBrickDims[0]; ++bx) {
-                if (mBricks[size_t(bx + mBrickDims[0] * (by + mBrickDims[1] * bz))] == kEmpty)
-                    continue;
-                // Brick b is read by the dual bricks b - 1 and b (dual index = b - brickLo + 1).
-                for (int64_t z = bz; z <= bz + 1; ++z)
-                    for (int64_t y = by; y <= by + 1; ++y)
-                        for (int64_t x = bx; x <= bx + 1; ++x) mDual[size_t(x + dx * (y + dy * z))] = 1;
+    for (int64_t z = 0; z < dz; ++z)
+        for (int64_t y = 0; y < dy; ++y)
+            for (int64_t x = 0; x < dx; ++x) {
+                // Dual index x is absolute dual brick brickLo - 1 + x: it reads bricks x - 1, x.
+                uint8_t oct[2][2][2];
+                bool any = false;
+                for (int i = 0; i < 2; ++i)
+                    for (int j = 0; j < 2; ++j)
+                        for (int k = 0; k < 2; ++k) {
+                            oct[i][j][k] = brickOctants(x - 1 + i, y - 1 + j, z - 1 + k);
+                            any = any || oct[i][j][k] != 0;
+                        }
+                if (!any) continue;
+                uint8_t cells = 0;
+                for (int c = 0; c < 8; ++c) {
+                    const int a = c >> 2, b = (c >> 1) & 1, cz = c & 1;
+                    bool set = false;
+                    for (int e = 0; e < 8 && !set; ++e) {
+                        const int X = a + (e >> 2), Y = b + ((e >> 1) & 1), Z = cz + (e & 1);
+                        set = (oct[X >> 1][Y >> 1][Z >> 1] >> ((X & 1) << 2 | (Y & 1) << 1 | (Z & 1))) & 1u;
+                    }
+                    if (set) cells |= uint8_t(1u << c);
+                }
+                mDual[size_t(x + dx * (y + dy * z))] = cells;
             }
 
     // World box of the set voxels' cubes: the 8 corners of [lo - 0.5, hi + 0.5].
@@ -92,7 +134,7 @@ EntryGrid::EntryGrid(const openvdb::MaskGrid& grid, const Dims& dims, const Geom
 }
 
 double EntryGrid::interpolated(const glm::dvec3& p) const {
-    const double fx0 = std::floor(p.x), fy0 = std::floor(p.y), fz0 = std::floor(p.z);
+    const double fx0 = floorReal(p.x), fy0 = floorReal(p.y), fz0 = floorReal(p.z);
     const int64_t x = int64_t(fx0), y = int64_t(fy0), z = int64_t(fz0);
     const double fx = p.x - fx0, fy = p.y - fy0, fz = p.z - fz0;
     if ((x & 7) != 7 && (y & 7) != 7 && (z & 7) != 7) {
@@ -177,7 +219,7 @@ struct Taps {
 inline Taps boxTentTaps(double p, double h) {
     Taps t;
     const double a = p - h, b = p + h;
-    const double a0 = std::floor(a), b0 = std::floor(b);
+    const double a0 = floorReal(a), b0 = floorReal(b);
     const int k = int(b0 - a0);
     t.first = int64_t(a0);
     t.count = k + 2;
@@ -268,16 +310,16 @@ glm::dvec3 EntryGrid::filteredGradient(const glm::dvec3& p) const {
     return 0.5 * glm::dvec3(at(0, 2) - at(0, 0), at(1, 2) - at(1, 0), at(2, 2) - at(2, 0));
 }
 
-bool EntryGrid::dualOccupied(int64_t bx, int64_t by, int64_t bz) const {
+uint8_t EntryGrid::dualOctants(int64_t bx, int64_t by, int64_t bz) const {
     const int64_t x = bx - mBrickLo[0] + 1, y = by - mBrickLo[1] + 1, z = bz - mBrickLo[2] + 1;
     const int64_t dx = mBrickDims[0] + 1, dy = mBrickDims[1] + 1, dz = mBrickDims[2] + 1;
-    if (mEmpty || x < 0 || y < 0 || z < 0 || x >= dx || y >= dy || z >= dz) return false;
-    return mDual[size_t(x + dx * (y + dy * z))] != 0;
+    if (mEmpty || x < 0 || y < 0 || z < 0 || x >= dx || y >= dy || z >= dz) return 0;
+    return mDual[size_t(x + dx * (y + dy * z))];
 }
 
 EntryGrid::Cell EntryGrid::interpolatedCell(const glm::dvec3& p) const {
     Cell cell;
-    for (int a = 0; a < 3; ++a) cell.i0[a] = int64_t(std::floor(p[a]));
+    for (int a = 0; a < 3; ++a) cell.i0[a] = floorInt(p[a]);
     Block b;
     gather(cell.i0[0], cell.i0[1], cell.i0[2], 2, 2, 2, b);
     for (int i = 0; i < 8; ++i) cell.g[i] = double((b.rows[i >> 2][(i >> 1) & 1] >> (i & 1)) & 1u);
@@ -287,7 +329,7 @@ EntryGrid::Cell EntryGrid::interpolatedCell(const glm::dvec3& p) const {
 EntryGrid::Cell EntryGrid::filteredCell(const glm::dvec3& p) const {
     Cell cell;
     cell.offset = 0.5;
-    for (int a = 0; a < 3; ++a) cell.i0[a] = int64_t(std::floor(p[a] - 0.5));
+    for (int a = 0; a < 3; ++a) cell.i0[a] = floorInt(p[a] - 0.5);
     Block b;
     gather(cell.i0[0], cell.i0[1], cell.i0[2], 3, 3, 3, b);
     // Set voxels in each 2x2x2 corner block: pairs along z, then y, then x (exact integers).

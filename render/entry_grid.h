@@ -14,8 +14,9 @@
 //
 // Empty space is skipped with a second, "dual" occupancy map: dual brick b covers the sample
 // positions p in [8b, 8b + 8) of index space, whose trilinear stencils read voxels 8b .. 8b + 8,
-// so it is occupied when any of the 8 bricks b + {0,1}^3 holds a voxel. A ray marches only
-// through occupied dual bricks, and the interpolated mask is exactly 0 everywhere else.
+// so it is occupied when one of those voxels (in the 8 bricks b + {0,1}^3) is set; and each of
+// its 8 octants, of 4^3 sample positions, likewise. A ray marches only through occupied octants
+// of occupied dual bricks, and the interpolated mask is exactly 0 everywhere else.
 #pragma once
 
 #include <array>
@@ -27,6 +28,7 @@
 #include <openvdb/openvdb.h>
 
 #include "atlas/core/geometry.h"
+#include "atlas/core/fast_floor.h"
 
 namespace cryoatlas::render {
 
@@ -88,8 +90,8 @@ public:
         double offset = 0.0;
         double g[8] = {};  ///< the node values, [X Y Z] as bits 2, 1, 0 of the index
         bool contains(const glm::dvec3& p) const {
-            return int64_t(std::floor(p.x - offset)) == i0[0] && int64_t(std::floor(p.y - offset)) == i0[1] &&
-                   int64_t(std::floor(p.z - offset)) == i0[2];
+            return floorInt(p.x - offset) == i0[0] && floorInt(p.y - offset) == i0[1] &&
+                   floorInt(p.z - offset) == i0[2];
         }
         /// The interpolated value at p; p must be contained.
         double value(const glm::dvec3& p) const {
@@ -127,9 +129,12 @@ public:
     void gather(int64_t x0, int64_t y0, int64_t z0, int nx, int ny, int nz, Block& out) const;
     static constexpr double kFilterHalfWidth = 0.5, kGradientHalfWidth = 0.75;
 
-    /// Dual-brick occupancy (see the file comment): dual brick (bx, by, bz) in absolute brick
-    /// coordinates.
-    bool dualOccupied(int64_t bx, int64_t by, int64_t bz) const;
+    /// Dual-brick occupancy (see the file comment) by octants: bit (a << 2 | b << 1 | c) is set
+    /// when a voxel that the samples of octant (a, b, c) of dual brick (bx, by, bz) (absolute
+    /// brick coordinates) read is set, the samples [8 bx + 4 a, 8 bx + 4 a + 4) per axis. 0: the
+    /// interpolated mask is 0 in the whole dual brick.
+    uint8_t dualOctants(int64_t bx, int64_t by, int64_t bz) const;
+    bool dualOccupied(int64_t bx, int64_t by, int64_t bz) const { return dualOctants(bx, by, bz) != 0; }
     /// The 8 bricks b + {0,1}^3 that the samples of dual brick b read, resolved once: the march
     /// evaluates its samples there with interpolatedIn(), without a table lookup each.
     struct DualView {
@@ -165,11 +170,11 @@ private:
     std::array<int64_t, 3> mBrickLo{0, 0, 0}, mBrickDims{0, 0, 0};
     std::vector<int32_t> mBricks;
     std::vector<std::array<uint64_t, 8>> mLeaves;
-    std::vector<uint8_t> mDual;  ///< over brickLo - 1 .. brickLo + brickDims (absolute)
+    std::vector<uint8_t> mDual;  ///< octant bits, over brickLo - 1 .. brickLo + brickDims (absolute)
 };
 
 inline double EntryGrid::interpolatedIn(const DualView& v, const glm::dvec3& p) const {
-    const double fx0 = std::floor(p.x), fy0 = std::floor(p.y), fz0 = std::floor(p.z);
+    const double fx0 = floorReal(p.x), fy0 = floorReal(p.y), fz0 = floorReal(p.z);
     const int64_t lx = int64_t(fx0) - v.x0, ly = int64_t(fy0) - v.y0, lz = int64_t(fz0) - v.z0;
     // Rounding can put a sample on the far side of the dual brick's face.
     if (uint64_t(lx) > 7 || uint64_t(ly) > 7 || uint64_t(lz) > 7) return interpolated(p);

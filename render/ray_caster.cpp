@@ -1,4 +1,5 @@
 #include "render/ray_caster.h"
+#include "atlas/core/fast_floor.h"
 
 #include <algorithm>
 #include <chrono>
@@ -103,25 +104,26 @@ bool slab(EntryRay& er, const glm::dvec3& lo, const glm::dvec3& hi, double t0, d
     return true;
 }
 
-/// Visits the cells of size 8 along the entry's ray between tBegin and tEnd, offset so that
-/// cell c covers [8 c - shift, 8 c + 8 - shift) of index space: visit(cell, tIn, tOut, axis)
-/// returns false to stop. Each cell is recomputed from the ray (no accumulated drift), so rays
-/// through edges and corners and rays parallel to an axis need no special cases.
-template <typename Visit>
-void walkBricks(const EntryRay& er, double tBegin, double tEnd, double shift, int64_t maxCells,
-                Visit&& visit) {
+/// Visits the cells of size kSize (8: bricks, 4: their octants) along the entry's ray between
+/// tBegin and tEnd, offset so that cell c covers [kSize c - shift, kSize (c + 1) - shift) of
+/// index space: visit(cell, tIn, tOut, axis) returns false to stop. Each cell is recomputed from
+/// the ray (no accumulated drift), so rays through edges and corners and rays parallel to an axis
+/// need no special cases.
+template <int kSize, typename Visit>
+void walkCells(const EntryRay& er, double tBegin, double tEnd, double shift, int64_t maxCells,
+               Visit&& visit) {
+    constexpr double size = kSize;
     double t = tBegin;
     int axisIn = tBegin == er.tStart ? er.entryAxis : -1;
     for (int64_t guard = 0; t < tEnd && guard < maxCells; ++guard) {
         const double nudge = nudgeFor(t, er.len);
         const glm::dvec3 p = er.o + (t + nudge) * er.d + shift;
-        const int64_t c[3] = {int64_t(std::floor(p.x / 8.0)), int64_t(std::floor(p.y / 8.0)),
-                              int64_t(std::floor(p.z / 8.0))};
+        const int64_t c[3] = {floorInt(p.x / size), floorInt(p.y / size), floorInt(p.z / size)};
         double tOut = tEnd;
         int axisOut = -1;
         for (int a = 0; a < 3; ++a) {
             if (er.d[a] == 0.0) continue;
-            const double face = (er.d[a] > 0.0 ? double(c[a] + 1) : double(c[a])) * 8.0 - shift;
+            const double face = (er.d[a] > 0.0 ? double(c[a] + 1) : double(c[a])) * size - shift;
             const double ta = (face - er.o[a]) * er.invD[a];
             if (ta < tOut) {
                 tOut = ta;
@@ -325,8 +327,9 @@ int64_t sampleAt(const EntryRay& er, double h, double t) {
 
 /// First bracket of the interpolated mask along the entry's ray within `samples` (and up to
 /// tLimit), refined; or the cut face when the ray starts inside. Every sample index is taken in
-/// turn, whatever brick it falls in (only the empty space of the dual bricks is skipped, where the
-/// interpolated mask is 0), so the samples are the same however the march is cut into parts. A
+/// turn, whatever brick it falls in (only the empty space of the dual bricks and of their octants
+/// is skipped, where the interpolated mask is 0), so the samples are the same however the march
+/// is cut into parts. A
 /// part that starts after sample 0 takes the sample before it as outside: were it inside, an
 /// earlier part would hold this entry's hit.
 std::optional<Hit> marchRefined(const Context& ctx, const EntryRay& er, double tLimit,
@@ -343,20 +346,21 @@ std::optional<Hit> marchRefined(const Context& ctx, const EntryRay& er, double t
     // Half a sample before the first: the walk's first brick then holds it.
     const double tBegin = k > 0 ? std::max(er.tStart, at(k) - 0.5 * h) : er.tStart;
     std::optional<Hit> result;
-    walkBricks(er, tBegin, tEnd, 0.0, maxCellsOf(g), [&](const int64_t* c, double, double tOut, int) {
-        if (!g.dualOccupied(c[0], c[1], c[2])) {
-            int64_t kOut = std::max(k, int64_t(std::ceil((tOut - er.tStart) / h)) - 1);
-            while (at(kOut) < tOut) ++kOut;
-            if (kOut > k) {
-                k = std::min(kOut, samples.end);
-                havePrev = true;
-                tPrev = at(k - 1);
-                vPrev = kNaN;
-            }
-            return k < samples.end;
+    // Skips the samples before tOut, where the interpolated mask is 0.
+    const auto skipTo = [&](double tOut) {
+        // At most the first index at or after tOut (truncation, not ceil: no call), then up to it.
+        int64_t kOut = std::max(k, int64_t((tOut - er.tStart) / h) - 1);
+        while (at(kOut) < tOut) ++kOut;
+        if (kOut > k) {
+            k = std::min(kOut, samples.end);
+            havePrev = true;
+            tPrev = at(k - 1);
+            vPrev = kNaN;
         }
-        ++n.bricksVisited;
-        const EntryGrid::DualView view = g.dualView(c[0], c[1], c[2]);
+        return k < samples.end;
+    };
+    // Takes the samples before tOut; false to stop (a hit, or past the end).
+    const auto sampleTo = [&](const EntryGrid::DualView& view, double tOut) {
         for (; k < samples.end; ++k) {
             const double t = at(k);
             if (t >= tOut) return true;
@@ -382,6 +386,25 @@ std::optional<Hit> marchRefined(const Context& ctx, const EntryRay& er, double t
             vPrev = v;
         }
         return false;
+    };
+    walkCells<8>(er, tBegin, tEnd, 0.0, maxCellsOf(g), [&](const int64_t* c, double tIn, double tOut, int) {
+        const uint8_t octants = g.dualOctants(c[0], c[1], c[2]);
+        if (octants == 0) return skipTo(tOut);
+        ++n.bricksVisited;
+        const EntryGrid::DualView view = g.dualView(c[0], c[1], c[2]);
+        if (octants != 0xff) {
+            // The brick's octants in turn; one that rounding places outside it is marched.
+            bool go = true;
+            walkCells<4>(er, tIn, tOut, 0.0, 16, [&](const int64_t* o, double, double oOut, int) {
+                const int64_t a = o[0] - 2 * c[0], b = o[1] - 2 * c[1], z = o[2] - 2 * c[2];
+                const bool own = a >= 0 && a <= 1 && b >= 0 && b <= 1 && z >= 0 && z <= 1;
+                go = own && !((octants >> (a << 2 | b << 1 | z)) & 1u) ? skipTo(oOut) : sampleTo(view, oOut);
+                return go;
+            });
+            if (!go) return false;
+        }
+        // What the octants left before tOut (all of it when every octant is occupied).
+        return sampleTo(view, tOut);
     });
     return result;
 }
@@ -393,12 +416,12 @@ std::optional<std::pair<double, int>> marchBlocky(const EntryRay& er, double tLi
     const EntryGrid& g = *er.entry->mask;
     const double tEnd = std::min(er.tEnd, tLimit);
     std::optional<std::pair<double, int>> result;
-    walkBricks(er, er.tStart, tEnd, 0.5, maxCellsOf(g), [&](const int64_t* c, double tIn, double tOut, int axisIn) {
+    walkCells<8>(er, er.tStart, tEnd, 0.5, maxCellsOf(g), [&](const int64_t* c, double tIn, double tOut, int axisIn) {
         if (!g.brickOccupied(c[0], c[1], c[2])) return true;
         ++n.bricksVisited;
         // Voxel v covers [v - 0.5, v + 0.5) of index space.
         const glm::dvec3 p = er.o + (tIn + nudgeFor(tIn, er.len)) * er.d + 0.5;
-        int64_t v[3] = {int64_t(std::floor(p.x)), int64_t(std::floor(p.y)), int64_t(std::floor(p.z))};
+        int64_t v[3] = {floorInt(p.x), floorInt(p.y), floorInt(p.z)};
         double tMax[3], tDelta[3];
         int step[3];
         for (int a = 0; a < 3; ++a) {
