@@ -386,6 +386,15 @@ int main(int argc, char** argv) {
         json longer = recipe;
         for (int k = 0; k < 24; ++k)
             longer["steps"].push_back({{"op", k % 2 ? "close" : "open"}, {"radius", 2}, {"unit", "voxel"}, {"element", "ball"}});
+        // The cancels land at 7 moments spread over the run's own length, measured first (a
+        // fixed schedule let a fast machine finish the run before most of them).
+        double runMs = 0.0;
+        {
+            const auto t0 = Clock::now();
+            const JobEvents e = watchJob(port, postJob(port, {{"kind", "run"}, {"recipe", longer}}), t0);
+            runMs = e.events.empty() ? 0.0 : e.events.back().second;
+        }
+        std::printf("  the longer run alone: %.0f ms\n", runMs);
         std::vector<double> cancels;
         for (int i = 0; i < 7; ++i) {
             const auto t1 = Clock::now();
@@ -398,7 +407,8 @@ int main(int argc, char** argv) {
                     if (name == "cancelled") cancelledAt = at;
             });
             while (!running) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-            std::this_thread::sleep_for(std::chrono::milliseconds(40 + 110 * i));  // inside different steps
+            // Inside different steps: 0.05 to 0.8 of the run.
+            std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(runMs * (0.05 + 0.125 * i)));
             auto cc = client(port);
             cancelSent = msSince(t1);
             cc.Post(("/api/jobs/" + jid + "/cancel").c_str(), "", "application/json");
