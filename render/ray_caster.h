@@ -1,9 +1,10 @@
 // Surface ray casting through the selected entries (DESIGN.md section 3, "Rendering").
 //
 // Per ray: clip to the kept side of every cut plane (an interval, since the kept region is an
-// intersection of half-spaces), then per entry, in that entry's own voxel index space (an affine
-// map of the world ray, so t stays in world mm): step through the occupied dual bricks of its
-// mask (entry_grid.h) with a fixed number of samples per voxel along the ray's own direction, so
+// intersection of half-spaces), then per entry that the ray's tile of the frame can show
+// (entry_tiles.h), in that entry's own voxel index space (an affine map of the world ray, so t
+// stays in world mm): step through the occupied octants of the occupied dual bricks of its mask
+// (entry_grid.h) with a fixed number of samples per voxel along the ray's own direction, so
 // anisotropic voxels cost no more than cubes. The first sample whose interpolated mask reaches
 // 0.5 closes the bracket [last outside, first inside]; the surface is then located inside it:
 //  - colour entries: the colours RGB1, RGB2 at the ends of the (sub-)bracket where the
