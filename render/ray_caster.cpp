@@ -38,11 +38,11 @@ struct EntryRay {
 struct Context {
     const Scene& scene;
     const std::vector<RenderEntry>& entries;
-    std::vector<glm::dmat3> indexFromWorld;  ///< linear part of each entry's voxelFromWorld
-    /// Entries on the same grid share one index-space ray: geometry[i] is entry i's slot in
-    /// voxelFromWorld, the distinct matrices.
+    /// Entries on the same grid share one index-space ray: geometry[i] is entry i's grid, an
+    /// index into the distinct voxelFromWorld matrices and their linear parts.
     std::vector<size_t> geometry;
     std::vector<glm::dmat4> voxelFromWorld;
+    std::vector<glm::dmat3> indexFromWorld;
     /// World box around every entry's reach (its voxels' cubes plus the interpolation margin):
     /// rays that miss it skip all per-entry work.
     glm::dvec3 reachMin{0.0}, reachMax{0.0};
@@ -468,7 +468,7 @@ glm::dvec3 faceViewer(glm::dvec3 n, const glm::dvec3& dir) {
 glm::dvec3 normalAt(const Context& ctx, size_t index, const EntryRay& er, const glm::dvec3& q,
                     const glm::dvec3& dir) {
     const RenderEntry& e = *er.entry;
-    const glm::dmat3 toWorld = glm::transpose(ctx.indexFromWorld[index]);
+    const glm::dmat3 toWorld = glm::transpose(ctx.indexFromWorld[ctx.geometry[index]]);
     const glm::dvec3 gm = e.mask->filteredGradient(q);
     glm::dvec3 g = gm;
     if (e.normal == NormalSource::Colour) {
@@ -600,7 +600,7 @@ const std::vector<Hit>& traceHits(const Context& ctx, const Ray& ray, const uint
     for (size_t g = 0; g < ctx.voxelFromWorld.size(); ++g) {
         EntryRay& gr = scratch.grids[g];
         gr.o = glm::dvec3(ctx.voxelFromWorld[g] * glm::dvec4(ray.origin, 1.0));
-        gr.d = glm::dmat3(ctx.voxelFromWorld[g]) * ray.dir;
+        gr.d = ctx.indexFromWorld[g] * ray.dir;
         gr.len = glm::length(gr.d);
         gr.invD = 1.0 / gr.d;
     }
@@ -646,7 +646,7 @@ const std::vector<Hit>& traceHits(const Context& ctx, const Ray& ray, const uint
                 if (r->second >= 0) {
                     glm::dvec3 axisNormal(0.0);
                     axisNormal[r->second] = 1.0;
-                    blockyNormal = glm::transpose(ctx.indexFromWorld[index]) * axisNormal;
+                    blockyNormal = glm::transpose(ctx.indexFromWorld[ctx.geometry[index]]) * axisNormal;
                 }
             }
         } else {
@@ -693,11 +693,13 @@ Context makeContext(const Scene& scene, const std::vector<RenderEntry>& entries)
             throw UsageError("entry '" + e.name + "': sources are not resolved");
         if ((e.surface == SurfaceSource::Threshold || e.normal != NormalSource::Mask) && !e.surfaceField)
             throw UsageError("entry '" + e.name + "': sources are not resolved");
-        ctx.indexFromWorld.push_back(glm::dmat3(e.mask->voxelFromWorld()));
         const glm::dmat4& m = e.mask->voxelFromWorld();
         const auto same = std::find(ctx.voxelFromWorld.begin(), ctx.voxelFromWorld.end(), m);
         ctx.geometry.push_back(size_t(same - ctx.voxelFromWorld.begin()));
-        if (same == ctx.voxelFromWorld.end()) ctx.voxelFromWorld.push_back(m);
+        if (same == ctx.voxelFromWorld.end()) {
+            ctx.voxelFromWorld.push_back(m);
+            ctx.indexFromWorld.push_back(glm::dmat3(m));
+        }
         const glm::dvec3 sp = e.textureField ? e.textureField->geometry().spacing : glm::dvec3(0.0);
         ctx.textureDepthMm.push_back(std::min({sp.x, sp.y, sp.z}));
     }
