@@ -49,27 +49,13 @@ struct Shapes {
 };
 
 Scene perspective(const glm::dvec3& eye, const glm::dvec3& at, int size) {
-    Scene s;
-    s.camera.projection = Projection::Perspective;
-    s.camera.view = View::None;
-    s.camera.eye = eye;
-    s.camera.lookAt = at;
-    s.camera.up = std::abs(glm::normalize(at - eye).z) > 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1);
-    s.camera.fovYDeg = 40.0;
+    Scene s = test::perspectiveView(eye, at, size, size);
     s.light.direction = {0.3, 0.7, -0.6};
-    s.image.width = s.image.height = size;
     s.image.background = {0.05, 0.07, 0.1};
     return s;
 }
 
-Scene orthographic(View view, int size) {
-    Scene s;
-    s.camera.projection = Projection::Orthographic;
-    s.camera.view = view;
-    s.image.width = size;
-    s.image.height = size - 6;
-    return s;
-}
+Scene orthographic(View view, int size) { return test::orthographicView(view, size, size - 6); }
 
 /// Pixels where any byte of the image or an AOV differs.
 int differingPixels(const RenderImage& a, const RenderImage& b) {

@@ -61,35 +61,25 @@ const Fixture& fixture() {
     return f;
 }
 
-/// smoothed() as its definition says: the mean of interpolated() at the 8 points p +- h, summed
-/// per axis as the weights of two tents, from voxel() (the same order of sums as smoothed()).
-double plainSmoothed(const EntryGrid& g, const glm::dvec3& p, double h) {
-    struct T { int64_t first; int count; double w[4]; };
-    const auto taps = [](double v, double hw) {
-        T t{0, 0, {0, 0, 0, 0}};
-        const double a = v - hw, b = v + hw, a0 = std::floor(a), b0 = std::floor(b);
-        const int k = int(b0 - a0);
-        t.first = int64_t(a0);
-        t.count = k + 2;
-        t.w[0] += 0.5 * (1.0 - (a - a0));
-        t.w[1] += 0.5 * (a - a0);
-        t.w[k] += 0.5 * (1.0 - (b - b0));
-        t.w[k + 1] += 0.5 * (b - b0);
-        return t;
-    };
-    const T tx = taps(p.x, h), ty = taps(p.y, h), tz = taps(p.z, h);
+/// The trilinear interpolation of voxel() at p, plainly.
+double plainInterpolated(const EntryGrid& g, const glm::dvec3& p) {
+    const double x0 = std::floor(p.x), y0 = std::floor(p.y), z0 = std::floor(p.z);
     double sum = 0.0;
-    for (int i = 0; i < tx.count; ++i) {
-        double plane = 0.0;
-        for (int j = 0; j < ty.count; ++j) {
-            double r = 0.0;
-            for (int k = 0; k < tz.count; ++k)
-                r += tz.w[k] * double(g.voxel(tx.first + i, ty.first + j, tz.first + k));
-            plane += ty.w[j] * r;
-        }
-        sum += tx.w[i] * plane;
+    for (int c = 0; c < 8; ++c) {
+        const int dx = c >> 2, dy = (c >> 1) & 1, dz = c & 1;
+        const double w = (dx ? p.x - x0 : 1.0 - (p.x - x0)) * (dy ? p.y - y0 : 1.0 - (p.y - y0)) *
+                         (dz ? p.z - z0 : 1.0 - (p.z - z0));
+        sum += w * double(g.voxel(int64_t(x0) + dx, int64_t(y0) + dy, int64_t(z0) + dz));
     }
     return sum;
+}
+
+/// smoothed() as its definition says: the mean of the interpolated mask at the 8 points p +- h.
+double plainSmoothed(const EntryGrid& g, const glm::dvec3& p, double h) {
+    double sum = 0.0;
+    for (int c = 0; c < 8; ++c)
+        sum += plainInterpolated(g, p + glm::dvec3(c & 4 ? h : -h, c & 2 ? h : -h, c & 1 ? h : -h));
+    return sum / 8.0;
 }
 
 /// Random points, a third of them on brick faces (x, y or z a multiple of 8, or just below one).
@@ -129,15 +119,15 @@ TEST(EntryGridKernels, GatheredBlocksAreTheVoxels) {
     EXPECT_EQ(wrong, 0);
 }
 
-TEST(EntryGridKernels, SmoothedAndItsGradientAreTheirDefinitionsBitForBit) {
+TEST(EntryGridKernels, SmoothedIsItsDefinitionAndTheGradientItsDifferencesBitForBit) {
     const EntryGrid& g = *fixture().grid;
     int64_t wrong = 0, partial = 0;
     for (const glm::dvec3& p : points(4000)) {
         for (double h : {0.0, 0.25, 0.5, 0.75, 1.0}) {
-            const double s = g.smoothed(p, h), plain = plainSmoothed(g, p, h);
+            const double s = g.smoothed(p, h);
             partial += s > 0.0 && s < 1.0;
-            // Inside one empty brick or full tile smoothed() is exact where the plain sum rounds.
-            wrong += !(s == plain || (std::abs(s - plain) < 1e-15 && (s == 0.0 || s == 1.0)));
+            // The same value summed another way: equal up to rounding.
+            wrong += std::abs(s - plainSmoothed(g, p, h)) > 1e-12;
         }
         const double h = EntryGrid::kGradientHalfWidth;
         const glm::dvec3 grad = g.filteredGradient(p);
@@ -160,6 +150,7 @@ TEST(EntryGridKernels, CellsGiveTheFieldsTheySpeedUp) {
         const EntryGrid::Cell ic = g.interpolatedCell(p), fc = g.filteredCell(p);
         wrong += !ic.contains(p) || !fc.contains(p);
         wrong += ic.value(p) != g.interpolated(p);
+        wrong += std::abs(g.interpolated(p) - plainInterpolated(g, p)) > 1e-12;
         wrong += std::abs(fc.value(p) - g.smoothed(p, 0.5)) > 1e-15;
         wrong += fc.value(p) != g.filtered(p);
         // Other points: the cell contains them exactly when they have its floor.

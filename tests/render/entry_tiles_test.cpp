@@ -50,39 +50,29 @@ Apart& apart() {
     return shapes;
 }
 
-Scene perspective(const glm::dvec3& eye, const glm::dvec3& at, int w, int h, double fov = 40.0) {
-    Scene s;
-    s.camera.projection = Projection::Perspective;
-    s.camera.view = View::None;
-    s.camera.eye = eye;
-    s.camera.lookAt = at;
-    s.camera.up = std::abs(glm::normalize(at - eye).z) > 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1);
-    s.camera.fovYDeg = fov;
-    s.image.width = w;
-    s.image.height = h;
-    return s;
-}
-
-Scene orthographic(View view, int w, int h) {
-    Scene s;
-    s.camera.projection = Projection::Orthographic;
-    s.camera.view = view;
-    s.image.width = w;
-    s.image.height = h;
-    return s;
-}
+using test::orthographicView;
+using test::perspectiveView;
 
 std::vector<std::pair<std::string, Scene>> scenes() {
     std::vector<std::pair<std::string, Scene>> out;
     // Frames of 2 to 4 pixels a voxel, so that a tile is narrower than a brick.
-    out.emplace_back("oblique", perspective({-30.0, -40.0, 70.0}, {25.0, 15.0, 25.0}, 181, 141));
-    out.emplace_back("far", perspective({200.0, -300.0, 150.0}, {25.0, 15.0, 25.0}, 120, 120, 8.0));
-    out.emplace_back("grazing", perspective({25.0, -80.0, 24.9}, {25.0, 15.0, 25.0}, 192, 96, 30.0));
-    out.emplace_back("inside", perspective({14.0, 8.0, 14.0}, {34.0, 22.0, 36.0}, 99, 99, 90.0));
-    out.emplace_back("superior", orthographic(View::Superior, 150, 132));
-    out.emplace_back("left", orthographic(View::Left, 111, 153));
+    out.emplace_back("oblique", perspectiveView({-30.0, -40.0, 70.0}, {25.0, 15.0, 25.0}, 181, 141));
+    out.emplace_back("far", perspectiveView({200.0, -300.0, 150.0}, {25.0, 15.0, 25.0}, 120, 120, 8.0));
+    out.emplace_back("grazing", perspectiveView({25.0, -80.0, 24.9}, {25.0, 15.0, 25.0}, 192, 96, 30.0));
+    out.emplace_back("inside", perspectiveView({14.0, 8.0, 14.0}, {34.0, 22.0, 36.0}, 99, 99, 90.0));
+    out.emplace_back("superior", orthographicView(View::Superior, 150, 132));
+    out.emplace_back("left", orthographicView(View::Left, 111, 153));
     return out;
 }
+
+/// The camera and the tiles of a scene's frame.
+struct Framed {
+    Camera camera;
+    EntryTiles tiles;
+    Framed(const Scene& s, const std::vector<RenderEntry>& entries)
+        : camera(s.camera, entriesBounds(entries), s.image.width, s.image.height),
+          tiles(camera, entries, s.image.width, s.image.height) {}
+};
 
 bool has(const uint64_t* bits, int id) {
     const size_t i = size_t(id - 1);  // the entries' ids are their index + 1
@@ -118,8 +108,7 @@ TEST(EntryTiles, NeverLeaveOutAnEntryThatARayOfTheTileMeets) {
     for (const auto& [name, s] : scenes()) {
         SCOPED_TRACE(name);
         const int w = s.image.width, h = s.image.height;
-        const Camera cam(s.camera, entriesBounds(entries), w, h);
-        const EntryTiles tiles(cam, entries, w, h);
+        const Framed f(s, entries);
         int hits = 0, missing = 0;
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x)
@@ -127,10 +116,10 @@ TEST(EntryTiles, NeverLeaveOutAnEntryThatARayOfTheTileMeets) {
                                            glm::dvec2(0.01, 0.99), glm::dvec2(0.99, 0.99)}) {
                     // Each entry alone, so that one in front hides none behind it.
                     for (const RenderEntry& e : entries) {
-                        const RayHit hit = traceRay(s, {e}, cam.ray(x + o.x, y + o.y));
+                        const RayHit hit = traceRay(s, {e}, f.camera.ray(x + o.x, y + o.y));
                         if (!hit.hit) continue;
                         ++hits;
-                        missing += !has(tiles.at(x, y), e.id);
+                        missing += !has(f.tiles.at(x, y), e.id);
                     }
                 }
         EXPECT_GT(hits, 0);
@@ -142,21 +131,21 @@ TEST(EntryTiles, LeaveOutWhatIsNotNearAndMarkEverythingFromInside) {
     const std::vector<RenderEntry>& entries = apart().entries;
     for (const auto& [name, s] : scenes()) {
         SCOPED_TRACE(name);
-        const int w = s.image.width, h = s.image.height;
-        const Camera cam(s.camera, entriesBounds(entries), w, h);
-        const EntryTiles tiles(cam, entries, w, h);
-        int marks = 0, slots = 0;
-        for (int y = 0; y < h; y += EntryTiles::kTile)
-            for (int x = 0; x < w; x += EntryTiles::kTile)
+        const Framed f(s, entries);
+        int marks = 0, slots = 0, firstMarks = 0, tiles = 0;
+        for (int y = 0; y < s.image.height; y += EntryTiles::kTile)
+            for (int x = 0; x < s.image.width; x += EntryTiles::kTile) {
+                ++tiles;
+                firstMarks += has(f.tiles.at(x, y), 1);
                 for (const RenderEntry& e : entries) {
-                    marks += has(tiles.at(x, y), e.id);
+                    marks += has(f.tiles.at(x, y), e.id);
                     ++slots;
                 }
+            }
         std::printf("[ figures ] %s: %d of %d (tile, entry) pairs marked\n", name.c_str(), marks, slots);
         if (name == "inside") {
             // The eye lies in the first entry: its boxes reach the eye's plane.
-            for (int y = 0; y < h; y += EntryTiles::kTile)
-                for (int x = 0; x < w; x += EntryTiles::kTile) EXPECT_TRUE(has(tiles.at(x, y), 1));
+            EXPECT_EQ(firstMarks, tiles);
         } else {
             EXPECT_LT(marks, slots / 2);
         }

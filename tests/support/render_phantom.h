@@ -29,6 +29,7 @@
 #include "render/camera.h"
 #include "render/entry_grid.h"
 #include "render/render_entry.h"
+#include "render/scene.h"
 #include "render/source_field.h"
 
 namespace cryoatlas::test {
@@ -270,6 +271,32 @@ inline double closestApproach(const Geometry& g, const glm::dvec3& centre, const
 /// Index units (voxels) per mm along the world direction `dir`.
 inline double voxelsPerMm(const Geometry& g, const glm::dvec3& dir) {
     return glm::length(glm::dmat3(g.voxelFromWorld()) * dir);
+}
+
+/// A w x h frame seen by a perspective camera from `eye` towards `at`, up z (y when looking
+/// along z).
+inline render::Scene perspectiveView(const glm::dvec3& eye, const glm::dvec3& at, int w, int h,
+                                     double fovDeg = 40.0) {
+    render::Scene s;
+    s.camera.projection = render::Projection::Perspective;
+    s.camera.view = render::View::None;
+    s.camera.eye = eye;
+    s.camera.lookAt = at;
+    s.camera.up = std::abs(glm::normalize(at - eye).z) > 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1);
+    s.camera.fovYDeg = fovDeg;
+    s.image.width = w;
+    s.image.height = h;
+    return s;
+}
+
+/// A w x h frame of a named orthographic view (framed on the entries).
+inline render::Scene orthographicView(render::View view, int w, int h) {
+    render::Scene s;
+    s.camera.projection = render::Projection::Orthographic;
+    s.camera.view = view;
+    s.image.width = w;
+    s.image.height = h;
+    return s;
 }
 
 }  // namespace cryoatlas::test
