@@ -303,27 +303,24 @@ void rowsPortable(const RowJob& job, int64_t rb, int64_t re,
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #pragma GCC diagnostic ignored "-Wuninitialized"
 
-// Per-ellipsoid constants: box bytes, origin, the coefficients as exact doubles, and as floats
-// for a filter. The float form differs from the exact one by at most
-// ((1 + 2^-24)^6 - 1) * sum |terms| (one rounding per coefficient, at most five more per term
-// in the Horner scheme) < 2^-21 * bound, bound = sum over the form's terms of |c| |u_i| |u_j| at
-// the box's extreme |u|. So P_f <= tIn means inside and P_f > tOut means outside, with tIn, tOut =
-// T -+ 2^-20 bound rounded outward; the rare voxels in between (about 1e-6 of the form's range
-// around the boundary) are decided by the exact double form.
-// The AVX2 kernel filters with the same form written in x itself (h, k, hIn, hOut), which saves
-// the origin subtraction per voxel: P(x - o) = Q(x) + k . x + P(-o) exactly, where Q has the
-// same quadratic coefficients and k_i = b_i - 2 c_ii o_i - sum_{j != i} c_ij o_j (exact in 128-bit
-// integers), so x is inside iff Q(x) + k . x <= T - P(-o). The same argument bounds the float
-// error by 2^-21 times the terms' sum at the box's largest x (0 <= x <= hi). That margin is
-// wider than with u: on the phantom 1.7e-4 and 6.4e-4 of the evaluated voxels of its two
-// largest objects' ellipsoids are left to the exact form, against 2.6e-5 and 1.2e-4 with u,
-// which costs far less than the three subtractions per 8 voxels that it saves.
+// Per-ellipsoid constants: box bytes, origin, the coefficients as exact doubles (u = x - o), and
+// as floats for a filter written in x itself (h, k, hIn, hOut), which saves the origin
+// subtraction per voxel: P(x - o) = Q(x) + k . x + P(-o) exactly, where Q has the same quadratic
+// coefficients and k_i = b_i - 2 c_ii o_i - sum_{j != i} c_ij o_j (exact in 128-bit integers), so
+// x is inside iff Q(x) + k . x <= T - P(-o). The float form differs from the exact one by at most
+// ((1 + 2^-24)^6 - 1) * sum |terms| (one rounding per coefficient, at most five more per term in
+// the Horner scheme) < 2^-21 * bound, bound = the terms' sum of |c| x_i x_j and |k| x_i at the
+// box's largest x (0 <= x <= hi). So P_f <= hIn means inside and P_f > hOut means outside, with
+// hIn, hOut = T - P(-o) -+ 2^-20 bound rounded outward; the rare voxels in between are decided by
+// the exact double form. On the phantom 1.7e-4 and 6.4e-4 of the evaluated voxels of its two
+// largest objects' ellipsoids are left to the exact form (against 2.6e-5 and 1.2e-4 for a filter
+// in u, whose bound is taken at the box's extreme |u|), which costs far less than the three
+// subtractions per group of voxels that it saves. Both SIMD kernels use it.
 struct SimdForm {
     uint8_t lo[3], hi[3];
     int32_t o[3];
     double c00, c11, c22, c01, c02, c12, b0, b1, b2, t;
-    float f00, f11, f22, f01, f02, f12, g0, g1, g2, tIn, tOut;
-    float h00, h11, h22, h01, h02, h12, k0, k1, k2, hIn, hOut;  // in x, not u (AVX2)
+    float h00, h11, h22, h01, h02, h12, k0, k1, k2, hIn, hOut;  // in x, not u
 };
 
 float floatBelow(double v) {
@@ -360,7 +357,7 @@ void setFormInX(const LatticeForm& f, SimdForm& s) {
     s.k1 = float(static_cast<long double>(k1));
     s.k2 = float(static_cast<long double>(k2));
     // In long double (64-bit mantissa): each conversion and operation is within a relative
-    // 2^-63, covered by the 2^-40 slack; the margin proper is 2^-20 of the bound, as for u.
+    // 2^-63, covered by the 2^-40 slack; the margin proper is 2^-20 of the bound (SimdForm).
     auto mag = [](Int128 v) { return std::fabs(static_cast<long double>(v)); };
     const long double x0 = f.hi[0], x1 = f.hi[1], x2 = f.hi[2];
     const long double bound = mag(c00) * x0 * x0 + mag(c11) * x1 * x1 + mag(c22) * x2 * x2 +
@@ -377,12 +374,10 @@ std::vector<SimdForm> simdForms(const std::vector<LatticeForm>& forms) {
     std::vector<SimdForm> out;
     for (const LatticeForm& f : forms) {
         SimdForm s{};
-        double ext[3];
         for (int i = 0; i < 3; ++i) {
             s.lo[i] = uint8_t(f.lo[i]);
             s.hi[i] = uint8_t(f.hi[i]);
             s.o[i] = f.origin[i];
-            ext[i] = std::max({1.0, double(f.origin[i] - f.lo[i]), double(f.hi[i] - f.origin[i])});
         }
         s.c00 = double(f.c00);
         s.c11 = double(f.c11);
@@ -394,23 +389,6 @@ std::vector<SimdForm> simdForms(const std::vector<LatticeForm>& forms) {
         s.b1 = double(f.b1);
         s.b2 = double(f.b2);
         s.t = double(f.threshold);
-        s.f00 = float(s.c00);
-        s.f11 = float(s.c11);
-        s.f22 = float(s.c22);
-        s.f01 = float(s.c01);
-        s.f02 = float(s.c02);
-        s.f12 = float(s.c12);
-        s.g0 = float(s.b0);
-        s.g1 = float(s.b1);
-        s.g2 = float(s.b2);
-        const double bound =
-            std::fabs(s.c00) * ext[0] * ext[0] + std::fabs(s.c11) * ext[1] * ext[1] +
-            std::fabs(s.c22) * ext[2] * ext[2] + std::fabs(s.c01) * ext[0] * ext[1] +
-            std::fabs(s.c02) * ext[0] * ext[2] + std::fabs(s.c12) * ext[1] * ext[2] +
-            std::fabs(s.b0) * ext[0] + std::fabs(s.b1) * ext[1] + std::fabs(s.b2) * ext[2];
-        const double margin = std::ldexp(bound, -20);
-        s.tIn = floatBelow(s.t - margin);
-        s.tOut = floatAbove(s.t + margin);
         setFormInX(f, s);
         out.push_back(s);
     }
@@ -681,18 +659,18 @@ __attribute__((target(CRYOATLAS_AVX2), flatten)) void rowsAvx2(const RowJob& job
 
 #define CRYOATLAS_AVX512 "avx2,fma,avx512f,avx512bw,avx512vl,avx512dq,avx512vbmi"
 
-__attribute__((target(CRYOATLAS_AVX512))) inline __m512 polyFloatAvx512(const SimdForm& f,
-                                                                        __m512 u0, __m512 u1,
-                                                                        __m512 u2) {
+// The filter form in x (SimdForm::h, k), Horner as for u, on 16 voxels.
+__attribute__((target(CRYOATLAS_AVX512), always_inline)) inline __m512 polyFloatAvx512(
+    const SimdForm& f, __m512 x0, __m512 x1, __m512 x2) {
     const __m512 t0 = _mm512_fmadd_ps(
-        _mm512_set1_ps(f.f00), u0,
-        _mm512_fmadd_ps(_mm512_set1_ps(f.f01), u1,
-                        _mm512_fmadd_ps(_mm512_set1_ps(f.f02), u2, _mm512_set1_ps(f.g0))));
+        _mm512_set1_ps(f.h00), x0,
+        _mm512_fmadd_ps(_mm512_set1_ps(f.h01), x1,
+                        _mm512_fmadd_ps(_mm512_set1_ps(f.h02), x2, _mm512_set1_ps(f.k0))));
     const __m512 t1 =
-        _mm512_fmadd_ps(_mm512_set1_ps(f.f11), u1,
-                        _mm512_fmadd_ps(_mm512_set1_ps(f.f12), u2, _mm512_set1_ps(f.g1)));
-    const __m512 t2 = _mm512_fmadd_ps(_mm512_set1_ps(f.f22), u2, _mm512_set1_ps(f.g2));
-    return _mm512_fmadd_ps(u0, t0, _mm512_fmadd_ps(u1, t1, _mm512_mul_ps(u2, t2)));
+        _mm512_fmadd_ps(_mm512_set1_ps(f.h11), x1,
+                        _mm512_fmadd_ps(_mm512_set1_ps(f.h12), x2, _mm512_set1_ps(f.k1)));
+    const __m512 t2 = _mm512_fmadd_ps(_mm512_set1_ps(f.h22), x2, _mm512_set1_ps(f.k2));
+    return _mm512_fmadd_ps(x0, t0, _mm512_fmadd_ps(x1, t1, _mm512_mul_ps(x2, t2)));
 }
 
 __attribute__((target(CRYOATLAS_AVX512))) inline __m512d polyAvx512(const SimdForm& f, __m512d u0,
@@ -708,24 +686,60 @@ __attribute__((target(CRYOATLAS_AVX512))) inline __m512d polyAvx512(const SimdFo
     return _mm512_fmadd_pd(u0, t0, _mm512_fmadd_pd(u1, t1, _mm512_mul_pd(u2, t2)));
 }
 
-// The exact form on 16 voxels (the filter's fallback).
-__attribute__((target(CRYOATLAS_AVX512), noinline)) uint32_t exact16Avx512(const SimdForm& f,
-                                                                           __m512i r, __m512i g,
-                                                                           __m512i b) {
+// The exact form on the 16 voxels of group g of a word's planes (the filter's fallback), in
+// u = x - o.
+__attribute__((target(CRYOATLAS_AVX512), noinline)) uint32_t exact16Avx512(
+    const SimdForm& f, const uint8_t (*planes)[64], int g) {
+    __m512i u[3];
+    for (int ch = 0; ch < 3; ++ch)
+        u[ch] = _mm512_sub_epi32(
+            _mm512_cvtepu8_epi32(
+                _mm_load_si128(reinterpret_cast<const __m128i*>(planes[ch] + 16 * g))),
+            _mm512_set1_epi32(f.o[ch]));
     const __m512d t = _mm512_set1_pd(f.t);
-    const __m512d pl = polyAvx512(f, _mm512_cvtepi32_pd(_mm512_castsi512_si256(r)),
-                                  _mm512_cvtepi32_pd(_mm512_castsi512_si256(g)),
-                                  _mm512_cvtepi32_pd(_mm512_castsi512_si256(b)));
-    const __m512d ph = polyAvx512(f, _mm512_cvtepi32_pd(_mm512_extracti64x4_epi64(r, 1)),
-                                  _mm512_cvtepi32_pd(_mm512_extracti64x4_epi64(g, 1)),
-                                  _mm512_cvtepi32_pd(_mm512_extracti64x4_epi64(b, 1)));
+    const __m512d pl = polyAvx512(f, _mm512_cvtepi32_pd(_mm512_castsi512_si256(u[0])),
+                                  _mm512_cvtepi32_pd(_mm512_castsi512_si256(u[1])),
+                                  _mm512_cvtepi32_pd(_mm512_castsi512_si256(u[2])));
+    const __m512d ph = polyAvx512(f, _mm512_cvtepi32_pd(_mm512_extracti64x4_epi64(u[0], 1)),
+                                  _mm512_cvtepi32_pd(_mm512_extracti64x4_epi64(u[1], 1)),
+                                  _mm512_cvtepi32_pd(_mm512_extracti64x4_epi64(u[2], 1)));
     return uint32_t(_mm512_cmp_pd_mask(pl, t, _CMP_LE_OQ)) |
            uint32_t(_mm512_cmp_pd_mask(ph, t, _CMP_LE_OQ)) << 8;
 }
 
+// The AVX-512 kernel's byte constants per ellipsoid, made once per classification: the box
+// test's lo and hi - lo in every byte, read by the compares as memory operands (without them
+// GCC re-derived hi - lo and re-broadcast both for every word). The filter's float constants
+// are read from the form as embedded broadcasts.
+struct alignas(64) Avx512Form {
+    __m512i lo[3], range[3];
+    const SimdForm* form;
+};
+
+__attribute__((target(CRYOATLAS_AVX512))) std::vector<Avx512Form> avx512Forms(
+    const std::vector<SimdForm>& forms) {
+    std::vector<Avx512Form> out(forms.size());
+    for (size_t i = 0; i < forms.size(); ++i) {
+        for (int ch = 0; ch < 3; ++ch) {
+            out[i].lo[ch] = _mm512_set1_epi8(char(forms[i].lo[ch]));
+            out[i].range[ch] = _mm512_set1_epi8(char(forms[i].hi[ch] - forms[i].lo[ch]));
+        }
+        out[i].form = &forms[i];
+    }
+    return out;
+}
+
+// The box test runs on all 64 voxels of each form at once; the filter on the groups of 16 with
+// a voxel in the box, in x itself (as the AVX2 kernel), so a group costs its widening,
+// conversion, polynomial and two compares, with no origin subtraction. Profiling the 2-form
+// loop showed it bound by latency, not arithmetic: the former box test was one chain of six
+// dependent masked compares per form, and the second form's test also waited for the first
+// form's result; each word then held the reorder buffer for that long. Caching a group's
+// floats for the second form made it slower (the cache was spilled), as did widening by byte
+// permutes from the plane registers instead of loads of the stored planes.
 template <int N>
 __attribute__((target(CRYOATLAS_AVX512), always_inline)) inline uint64_t blockAvx512(
-    const uint8_t* p, const SimdForm* forms, int count) {
+    const uint8_t* p, const Avx512Form* forms, int count) {
     const __m512i a = _mm512_loadu_si512(p), b = _mm512_loadu_si512(p + 64),
                   c = _mm512_loadu_si512(p + 128);
     __m512i plane[3];
@@ -738,37 +752,35 @@ __attribute__((target(CRYOATLAS_AVX512), always_inline)) inline uint64_t blockAv
     for (int ch = 0; ch < 3; ++ch) _mm512_store_si512(bytes[ch], plane[ch]);
     uint64_t bits = 0;
     for (int i = 0; i < (N > 0 ? N : count); ++i) {
-        const SimdForm& f = forms[i];
-        __mmask64 inBox = ~bits;  // voxels already inside need no evaluation
-        for (int ch = 0; ch < 3; ++ch) {
-            inBox = _mm512_mask_cmp_epu8_mask(inBox, plane[ch], _mm512_set1_epi8(char(f.lo[ch])),
-                                              _MM_CMPINT_NLT);
-            inBox = _mm512_mask_cmp_epu8_mask(inBox, plane[ch], _mm512_set1_epi8(char(f.hi[ch])),
-                                              _MM_CMPINT_LE);
-        }
+        const Avx512Form& box = forms[i];
+        const SimdForm& f = *box.form;
+        // v in [lo, hi] iff (v - lo) mod 256 <= hi - lo: the three channels' tests are
+        // independent, so they do not form one chain of six dependent compares.
+        __mmask64 inChannel[3];
+        for (int ch = 0; ch < 3; ++ch)
+            inChannel[ch] = _mm512_cmp_epu8_mask(_mm512_sub_epi8(plane[ch], box.lo[ch]),
+                                                 box.range[ch], _MM_CMPINT_LE);
+        // Voxels already inside an earlier form need no evaluation.
+        const uint64_t inBox =
+            uint64_t(inChannel[0]) & uint64_t(inChannel[1]) & uint64_t(inChannel[2]) & ~bits;
         if (!inBox) continue;
-        const __m512i o0 = _mm512_set1_epi32(f.o[0]), o1 = _mm512_set1_epi32(f.o[1]),
-                      o2 = _mm512_set1_epi32(f.o[2]);
-        const __m512 tIn = _mm512_set1_ps(f.tIn), tOut = _mm512_set1_ps(f.tOut);
+        const __m512 hIn = _mm512_set1_ps(f.hIn), hOut = _mm512_set1_ps(f.hOut);
         uint64_t inside = 0;
         for (int g = 0; g < 4; ++g) {
-            const uint32_t box16 = uint32_t(uint64_t(inBox) >> (16 * g)) & 0xffff;
+            const uint32_t box16 = uint32_t(inBox >> (16 * g)) & 0xffff;
             if (!box16) continue;
-            auto plane16 = [&](int ch) {
-                return _mm_load_si128(reinterpret_cast<const __m128i*>(bytes[ch] + 16 * g));
-            };
-            const __m512i r = _mm512_sub_epi32(_mm512_cvtepu8_epi32(plane16(0)), o0);
-            const __m512i gg = _mm512_sub_epi32(_mm512_cvtepu8_epi32(plane16(1)), o1);
-            const __m512i bb = _mm512_sub_epi32(_mm512_cvtepu8_epi32(plane16(2)), o2);
-            const __m512 pf = polyFloatAvx512(f, _mm512_cvtepi32_ps(r), _mm512_cvtepi32_ps(gg),
-                                              _mm512_cvtepi32_ps(bb));
-            uint32_t in16 = uint32_t(_mm512_cmp_ps_mask(pf, tIn, _CMP_LE_OQ));
-            const uint32_t maybe16 = uint32_t(_mm512_cmp_ps_mask(pf, tOut, _CMP_LE_OQ));
+            __m512 x[3];
+            for (int ch = 0; ch < 3; ++ch)
+                x[ch] = _mm512_cvtepi32_ps(_mm512_cvtepu8_epi32(
+                    _mm_load_si128(reinterpret_cast<const __m128i*>(bytes[ch] + 16 * g))));
+            const __m512 pf = polyFloatAvx512(f, x[0], x[1], x[2]);
+            uint32_t in16 = uint32_t(_mm512_cmp_ps_mask(pf, hIn, _CMP_LE_OQ));
+            const uint32_t maybe16 = uint32_t(_mm512_cmp_ps_mask(pf, hOut, _CMP_LE_OQ));
             const uint32_t unsure = maybe16 & ~in16 & box16;
-            if (unsure) in16 = (in16 & ~unsure) | (exact16Avx512(f, r, gg, bb) & unsure);
+            if (unsure) in16 = (in16 & ~unsure) | (exact16Avx512(f, bytes, g) & unsure);
             inside |= uint64_t(in16) << (16 * g);
         }
-        bits |= inside & uint64_t(inBox);
+        bits |= inside & inBox;
     }
     return bits;
 }
@@ -777,7 +789,7 @@ __attribute__((target(CRYOATLAS_AVX512), always_inline)) inline uint64_t blockAv
 // into rowsAvx512, inlines the block too.
 template <int N>
 struct Avx512Block {
-    const SimdForm* forms;
+    const Avx512Form* forms;
     int count;
     __attribute__((target(CRYOATLAS_AVX512))) uint64_t operator()(const uint8_t* p) const {
         return blockAvx512<N>(p, forms, count);
@@ -785,8 +797,8 @@ struct Avx512Block {
 };
 
 template <int N>
-__attribute__((target(CRYOATLAS_AVX512))) void rowsAvx512(const RowJob& job, int64_t rb, int64_t re,
-                                                          const std::vector<SimdForm>& forms) {
+__attribute__((target(CRYOATLAS_AVX512), flatten)) void rowsAvx512(const RowJob& job, int64_t rb, int64_t re,
+                                                          const std::vector<Avx512Form>& forms) {
     driveRows(job, rb, re, Avx512Block<N>{forms.data(), int(forms.size())});
 }
 
@@ -832,13 +844,14 @@ Mask classifyDirect(const Volume<Rgb8>& volume, const EllipsoidSet& set, DirectK
         }
         case DirectKernel::Avx512: {
             const auto simd = simdForms(forms);
+            const auto avx512 = avx512Forms(simd);
             return runRows(volume, region, threaded, [&](const RowJob& j, int64_t b, int64_t e) {
-                if (simd.size() == 1)
-                    rowsAvx512<1>(j, b, e, simd);
-                else if (simd.size() == 2)
-                    rowsAvx512<2>(j, b, e, simd);
+                if (avx512.size() == 1)
+                    rowsAvx512<1>(j, b, e, avx512);
+                else if (avx512.size() == 2)
+                    rowsAvx512<2>(j, b, e, avx512);
                 else
-                    rowsAvx512<0>(j, b, e, simd);
+                    rowsAvx512<0>(j, b, e, avx512);
             });
         }
 #endif

@@ -16,12 +16,15 @@
 //    below 2^52 (so FMA and any order give the same answer). The kernel is chosen at run time
 //    (AVX-512 with VBMI, AVX2 with FMA, or portable int64); sets of one or two ellipsoids get
 //    loops that keep their constants in registers, and every cache line is prefetched 2 KiB
-//    ahead. The AVX2 kernel keeps the planes in registers (byte blends and one shuffle per
-//    channel), reads the filter's 8 voxels straight from the interleaved bytes (one 32-byte
-//    load, in-lane shuffles), evaluates the form in x rather than x - o, and works on two
-//    groups of 8 at once; profiling showed the former store-and-reload of the planes, the
+//    ahead. Both SIMD kernels evaluate the form in x rather than x - o. The AVX2 kernel keeps
+//    the planes in registers (byte blends and one shuffle per channel), reads the filter's 8
+//    voxels straight from the interleaved bytes (one 32-byte load, in-lane shuffles), and works
+//    on two groups of 8 at once; profiling showed the former store-and-reload of the planes, the
 //    per-voxel origin subtraction and constants re-broadcast per word costing more than the
-//    arithmetic. The mask is allocated without a zero fill and every word is written in the
+//    arithmetic. The AVX-512 kernel tests the three channels of its box independently and reads
+//    their bytes from constants made once per classification: its former box test, six
+//    dependent masked compares per ellipsoid, made the loop over two ellipsoids bound by
+//    latency rather than arithmetic. The mask is allocated without a zero fill and every word is written in the
 //    threaded loop, so neither the fill nor a fresh mask's page faults run on one thread. It
 //    reads the volume once, so it is bounded by memory bandwidth.
 //

@@ -157,7 +157,7 @@ TEST(Classify, EveryTripleOfTheCubeAsAVolume) {
 }
 
 TEST(Classify, SmallEllipsoidsFarFromBlackAreExactOnTheWholeCube) {
-    // The AVX2 filter evaluates the form in x rather than x - origin, so its error bound grows
+    // The SIMD filters evaluate the form in x rather than x - origin, so their error bound grows
     // with |x|: small and thin ellipsoids near (255, 255, 255), whose form spans a tiny range
     // against large x terms, leave the most voxels to the exact form. Direct must still equal
     // the table on all 2^24 colours.
