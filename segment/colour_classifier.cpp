@@ -733,10 +733,11 @@ __attribute__((target(CRYOATLAS_AVX512))) std::vector<Avx512Form> avx512Forms(
 // a voxel in the box, in x itself (as the AVX2 kernel), so a group costs its widening,
 // conversion, polynomial and two compares, with no origin subtraction. Profiling the 2-form
 // loop showed it bound by latency, not arithmetic: the former box test was one chain of six
-// dependent masked compares per form, and the second form's test also waited for the first
-// form's result; each word then held the reorder buffer for that long. Caching a group's
-// floats for the second form made it slower (the cache was spilled), as did widening by byte
-// permutes from the plane registers instead of loads of the stored planes.
+// dependent masked compares per form, the second form's branches waited for the first form's
+// result, and the exact fallback was a call inside the group loop; each word then held the
+// reorder buffer for that long. Caching a group's floats for the second form made it slower
+// (the cache was spilled), as did widening by byte permutes from the plane registers instead of
+// loads of the stored planes, and evaluating two groups at a time.
 template <int N>
 __attribute__((target(CRYOATLAS_AVX512), always_inline)) inline uint64_t blockAvx512(
     const uint8_t* p, const Avx512Form* forms, int count) {
@@ -760,12 +761,16 @@ __attribute__((target(CRYOATLAS_AVX512), always_inline)) inline uint64_t blockAv
         for (int ch = 0; ch < 3; ++ch)
             inChannel[ch] = _mm512_cmp_epu8_mask(_mm512_sub_epi8(plane[ch], box.lo[ch]),
                                                  box.range[ch], _MM_CMPINT_LE);
-        // Voxels already inside an earlier form need no evaluation.
-        const uint64_t inBox =
-            uint64_t(inChannel[0]) & uint64_t(inChannel[1]) & uint64_t(inChannel[2]) & ~bits;
+        // With many forms, voxels already inside an earlier form are left out of the later
+        // forms' evaluations. With one or two they are not: the second form's branches would
+        // then wait for the first form's result, which cost more (2 forms, 1 thread: 5.0
+        // against 4.4 Gvox/s) than the evaluations it saves (with 4 and 8 forms it is the
+        // other way round: 2.5 against 2.1 and 1.9 against 1.5).
+        const uint64_t inBox = uint64_t(inChannel[0]) & uint64_t(inChannel[1]) &
+                               uint64_t(inChannel[2]) & (N > 0 ? ~uint64_t(0) : ~bits);
         if (!inBox) continue;
         const __m512 hIn = _mm512_set1_ps(f.hIn), hOut = _mm512_set1_ps(f.hOut);
-        uint64_t inside = 0;
+        uint64_t inside = 0, unsure = 0;
         for (int g = 0; g < 4; ++g) {
             const uint32_t box16 = uint32_t(inBox >> (16 * g)) & 0xffff;
             if (!box16) continue;
@@ -774,11 +779,16 @@ __attribute__((target(CRYOATLAS_AVX512), always_inline)) inline uint64_t blockAv
                 x[ch] = _mm512_cvtepi32_ps(_mm512_cvtepu8_epi32(
                     _mm_load_si128(reinterpret_cast<const __m128i*>(bytes[ch] + 16 * g))));
             const __m512 pf = polyFloatAvx512(f, x[0], x[1], x[2]);
-            uint32_t in16 = uint32_t(_mm512_cmp_ps_mask(pf, hIn, _CMP_LE_OQ));
-            const uint32_t maybe16 = uint32_t(_mm512_cmp_ps_mask(pf, hOut, _CMP_LE_OQ));
-            const uint32_t unsure = maybe16 & ~in16 & box16;
-            if (unsure) in16 = (in16 & ~unsure) | (exact16Avx512(f, bytes, g) & unsure);
-            inside |= uint64_t(in16) << (16 * g);
+            inside |= uint64_t(uint32_t(_mm512_cmp_ps_mask(pf, hIn, _CMP_LE_OQ))) << (16 * g);
+            unsure |= uint64_t(uint32_t(_mm512_cmp_ps_mask(pf, hOut, _CMP_LE_OQ))) << (16 * g);
+        }
+        // The voxels the filter cannot decide, redone exactly after the loop (they are rare, so
+        // the loop itself has no call and no data-dependent branch on them).
+        for (unsure &= ~inside & inBox; unsure;) {
+            const int g = std::countr_zero(unsure) / 16;
+            const uint64_t m = (uint64_t(0xffff) << (16 * g)) & unsure;
+            inside = (inside & ~m) | ((uint64_t(exact16Avx512(f, bytes, g)) << (16 * g)) & m);
+            unsure &= ~m;
         }
         bits |= inside & inBox;
     }
