@@ -164,6 +164,28 @@ RunLabelling labelRuns(const Mask& mask, Connectivity connectivity, bool threade
     return t;
 }
 
+// Writes one row of dense labels from its runs (sorted by x, disjoint): every voxel once or more,
+// background 0. The row is zeroed first; then each run stores kSpan copies of its label at x0 and
+// kSpan zeros at x1, fixed-width stores that the next run's overwrite, so a short run costs two
+// stores whatever its length. On a fragmented mask (a run every 4 voxels) that replaced a
+// std::fill per run and per gap, whose lengths no branch predicts. Runs longer than kSpan, and
+// those whose stores would pass the row's end, are filled exactly.
+void writeRowLabels(const Run* begin, const Run* end, uint32_t* dst, int64_t nx) {
+    constexpr int64_t kSpan = 16;
+    std::fill(dst, dst + nx, uint32_t(0));
+    for (const Run* run = begin; run != end; ++run) {
+        const int64_t x0 = run->x0, x1 = run->x1;
+        if (x1 - x0 <= kSpan && x1 + kSpan <= nx) {
+            uint32_t* d = dst + x0;
+            for (int64_t k = 0; k < kSpan; ++k) d[k] = run->label;
+            d = dst + x1;
+            for (int64_t k = 0; k < kSpan; ++k) d[k] = 0;
+        } else {
+            std::fill(dst + x0, dst + x1, run->label);
+        }
+    }
+}
+
 std::string formatSeed(const VoxelIndex& s) {
     return "(" + std::to_string(s[0]) + ", " + std::to_string(s[1]) + ", " + std::to_string(s[2]) +
            ")";
@@ -244,7 +266,7 @@ ComponentRuns labelComponentRuns(const Mask& mask, Connectivity connectivity, bo
 ComponentLabels labelComponents(const Mask& mask, Connectivity connectivity, bool threaded) {
     RunLabelling t = labelRuns(mask, connectivity, threaded);
     ComponentLabels out;
-    // Unwritten: the write-out below writes every voxel once (background too), row chunks in
+    // Unwritten: the write-out below writes every voxel (background too), row chunks in
     // parallel, so the first-touch page faults are spread over the threads as well.
     out.labels = Volume<uint32_t>::uninitialised(mask.dims(), mask.geometry());
     out.count = t.count;
@@ -253,17 +275,10 @@ ComponentLabels labelComponents(const Mask& mask, Connectivity connectivity, boo
     parallelChunks(
         0, mask.rowCount(), 1024,
         [&](int64_t r0, int64_t r1) {
-            for (int64_t r = r0; r < r1; ++r) {
-                uint32_t* dst = out.labels.data() + nx * r;
-                uint32_t x = 0;
-                for (int64_t i = t.rowStart[size_t(r)]; i < t.rowStart[size_t(r + 1)]; ++i) {
-                    const Run run = t.runs[size_t(i)];
-                    std::fill(dst + x, dst + run.x0, uint32_t(0));
-                    std::fill(dst + run.x0, dst + run.x1, run.label);
-                    x = run.x1;
-                }
-                std::fill(dst + x, dst + nx, uint32_t(0));
-            }
+            for (int64_t r = r0; r < r1; ++r)
+                writeRowLabels(t.runs.data() + t.rowStart[size_t(r)],
+                               t.runs.data() + t.rowStart[size_t(r + 1)],
+                               out.labels.data() + nx * r, nx);
         },
         threaded);
     out.sizes = std::move(t.sizes);
