@@ -6,6 +6,12 @@ function(cryoatlas_bench name)
     target_include_directories(bench_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(bench_${name} PRIVATE CRYOATLAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     target_link_libraries(bench_${name} PRIVATE ${ARGN})
+    if(CRYOATLAS_BUILD_TESTS)
+        add_test(NAME bench_${name}.arguments
+                 COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:bench_${name}>
+                         -P ${CMAKE_CURRENT_SOURCE_DIR}/check_arguments.cmake)
+        set_tests_properties(bench_${name}.arguments PROPERTIES LABELS bench TIMEOUT 30)
+    endif()
 endfunction()
 
 cryoatlas_bench(ingest_throughput cryoatlas::ingest)

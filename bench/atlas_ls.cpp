@@ -9,6 +9,7 @@
 #include <string>
 
 #include "atlas/core/hash.h"
+#include "bench_arguments.h"
 #include "bench_support.h"
 #include "store/atlas.h"
 
@@ -84,9 +85,16 @@ double wholeProcess(const std::string& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    const fs::path dir = argc > 1 ? fs::path(argv[1]) : fs::temp_directory_path() / "cryoatlas-bench-ls";
-    const int entries = argc > 2 ? std::atoi(argv[2]) : 1000;
-    const int versions = argc > 3 ? std::atoi(argv[3]) : 10;
+    bench::Arguments args(argc, argv, "[DIR [ENTRIES [VERSIONS]]]");
+    const fs::path dir =
+        args.positional().value_or((fs::temp_directory_path() / "cryoatlas-bench-ls").string());
+    const auto number = [&](const char* what, int fallback) {
+        const auto v = args.positional();
+        return v ? int(args.integerFrom(what, *v, 1, 1000000)) : fallback;
+    };
+    const int entries = number("ENTRIES", 1000);
+    const int versions = number("VERSIONS", 10);
+    args.finish();
     store::Atlas atlas = build(dir, entries, versions);
     const int64_t midEvent = atlas.lastEventId() / 2;
 

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "atlas/core/parallel.h"
+#include "bench_arguments.h"
 #include "bench_support.h"
 #include "ingest/phantom.h"
 #include "ingest/slice_stack.h"
@@ -105,7 +106,9 @@ void printSuite(const Volume<Rgb8>& rgb, const EllipsoidSet& all, int runs, doub
 // The goals for direct evaluation of 1 and 2 ellipsoids on 1 and 2 threads: at least 50%
 // of the read-bandwidth bound, and 2 threads at least 1.8 times 1 thread. Each timed
 // classification alternates with a timed read of the 1 GiB buffer on the same threads, so the
-// figure and its bound see the same machine load; both are medians of `runs`.
+// figure and its bound see the same machine load; both are medians of `runs`. Beside the 2-thread
+// scaling goes the scaling of the bound itself: where 2 threads reach their bound, no kernel
+// scales further than that.
 void printThreadScaling(const Volume<Rgb8>& rgb, const EllipsoidSet& all,
                         const std::vector<uint64_t>& big, int runs) {
     constexpr double kGoalOfBound = 0.5, kGoalScaling = 1.8;
@@ -114,14 +117,14 @@ void printThreadScaling(const Volume<Rgb8>& rgb, const EllipsoidSet& all,
         "thread scaling, direct (%s kernel), median of %d runs each, every classification run "
         "alternating with a 1 GiB read on the same threads (the bound: GB/s / 3 B per voxel)\n",
         std::string(detail::directKernelName(detail::bestDirectKernel())).c_str(), runs);
-    std::printf("%-3s %7s %9s %9s %9s %-18s %8s %-14s\n", "n", "threads", "Gvox/s", "bound",
-                "of bound", "goal >= 50%", "2t / 1t", "goal >= 1.8x");
+    std::printf("%-3s %7s %9s %9s %9s %-18s %8s %-14s %s\n", "n", "threads", "Gvox/s", "bound",
+                "of bound", "goal >= 50%", "2t / 1t", "goal >= 1.8x", "bound 2t / 1t");
     uint64_t sink = 0;
     for (size_t n : {1, 2}) {
         if (n > all.size()) break;
         EllipsoidSet set;
         set.ellipsoids.assign(all.ellipsoids.begin(), all.ellipsoids.begin() + std::ptrdiff_t(n));
-        double oneThread = 0.0;
+        double oneThread = 0.0, oneThreadBound = 0.0;
         for (int threads : {1, 2}) {
             ThreadLimit limit(threads);
             const int actual = ThreadLimit::current();
@@ -130,17 +133,19 @@ void printThreadScaling(const Volume<Rgb8>& rgb, const EllipsoidSet& all,
                 [&] { sink += readOnce(big); });
             const double g = voxels / tClassify / 1e9;
             const double bound = double(big.size()) * 8.0 / tRead / 3.0 / 1e9;
-            char goal[32], ratio[16] = "", ratioGoal[16] = "";
+            char goal[32], ratio[16] = "", ratioGoal[16] = "", boundRatio[16] = "";
             std::snprintf(goal, sizeof(goal), "%s", g >= kGoalOfBound * bound ? "met" : "MISSED");
             if (threads == 1) {
                 oneThread = g;
+                oneThreadBound = bound;
             } else {
+                std::snprintf(boundRatio, sizeof(boundRatio), "%.2fx", bound / oneThreadBound);
                 std::snprintf(ratio, sizeof(ratio), "%.2fx", g / oneThread);
                 std::snprintf(ratioGoal, sizeof(ratioGoal), "%s",
                               g >= kGoalScaling * oneThread ? "met" : "MISSED");
             }
-            std::printf("%-3zu %7d %9.2f %9.2f %8.0f%% %-18s %8s %-14s\n", n, actual, g, bound,
-                        100.0 * g / bound, goal, ratio, ratioGoal);
+            std::printf("%-3zu %7d %9.2f %9.2f %8.0f%% %-18s %8s %-14s %s\n", n, actual, g, bound,
+                        100.0 * g / bound, goal, ratio, ratioGoal, boundRatio);
         }
     }
     if (sink == 42) std::printf(" ");
@@ -149,17 +154,14 @@ void printThreadScaling(const Volume<Rgb8>& rgb, const EllipsoidSet& all,
 }  // namespace
 
 int main(int argc, char** argv) {
-    int threads = 0, runs = 7;
+    bench::Arguments args(argc, argv, "[--threads N] [--runs R] [--size X,Y,Z]");
+    const int threads = int(args.integer("--threads", 0, 0, 1024));
+    const int runs = int(args.integer("--runs", 7, 1, 1000));
     Dims size{512, 512, 250};
-    for (int i = 1; i + 1 < argc; i += 2) {
-        if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
-        if (!std::strcmp(argv[i], "--runs")) runs = std::max(1, std::atoi(argv[i + 1]));
-        if (!std::strcmp(argv[i], "--size") &&
-            std::sscanf(argv[i + 1], "%ld,%ld,%ld", &size[0], &size[1], &size[2]) != 3) {
-            std::fprintf(stderr, "--size wants X,Y,Z\n");
-            return 2;
-        }
-    }
+    if (const auto s = args.text("--size");
+        s && (!bench::parseSize(s->c_str(), size.data()) || size[0] < 16 || size[1] < 16 || size[2] < 1))
+        args.fail("--size " + *s + ": expected X,Y,Z, at least 16,16,1");
+    args.finish();
     // The suites run under --threads; the thread-scaling section sets its own limits after.
     std::optional<ThreadLimit> limit;
     limit.emplace(threads);

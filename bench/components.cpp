@@ -37,6 +37,7 @@
 
 #include "atlas/core/parallel.h"
 #include "bench_masks.h"
+#include "bench_arguments.h"
 #include "bench_support.h"
 #include "segment/components.h"
 #ifdef CRYOATLAS_HAVE_ITK
@@ -223,13 +224,11 @@ void goalRow(const char* mask, Connectivity c, double cc3dMs, const FigureTable&
 }  // namespace
 
 int main(int argc, char** argv) {
-    int64_t n = 512, nRandom = 384;
-    int runs = 5;
-    for (int i = 1; i + 1 < argc; i += 2) {
-        if (!std::strcmp(argv[i], "--size")) n = std::atoll(argv[i + 1]);
-        if (!std::strcmp(argv[i], "--random-size")) nRandom = std::atoll(argv[i + 1]);
-        if (!std::strcmp(argv[i], "--runs")) runs = std::atoi(argv[i + 1]);
-    }
+    bench::Arguments args(argc, argv, "[--size N] [--random-size N] [--runs R]");
+    const int64_t n = args.integer("--size", 512, 16, 4096);
+    const int64_t nRandom = args.integer("--random-size", 384, 16, 4096);
+    const int runs = int(args.integer("--runs", 5, 1, 1000));
+    args.finish();
     std::setvbuf(stdout, nullptr, _IOLBF, 0);  // figures appear as they are measured
     openvdb::initialize();
     std::printf("connected components, medians of %d runs (OpenVDB and ITK: up to 3)\n", runs);

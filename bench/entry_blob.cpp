@@ -37,6 +37,7 @@
 #include "atlas/core/mask.h"
 #include "atlas/core/mask_grid.h"
 #include "bench_masks.h"
+#include "bench_arguments.h"
 #include "bench_support.h"
 #include "ingest/compression.h"
 #include "ingest/nrrd.h"
@@ -189,16 +190,11 @@ Row measure(const std::string& name, const Mask& mask, const fs::path& dir, int 
 }  // namespace
 
 int main(int argc, char** argv) {
-    int runs = 7;
-    int64_t size = 512;
-    bool codecs = false;
-    for (int i = 1; i < argc; ++i) {
-        if (!std::strcmp(argv[i], "--codecs")) codecs = true;
-        if (i + 1 < argc && !std::strcmp(argv[i], "--runs"))
-            runs = std::max(1, std::atoi(argv[i + 1]));
-        if (i + 1 < argc && !std::strcmp(argv[i], "--size"))
-            size = std::max<int64_t>(16, std::atoll(argv[i + 1]));
-    }
+    bench::Arguments args(argc, argv, "[--runs R] [--size N] [--codecs]");
+    const int runs = int(args.integer("--runs", 7, 1, 1000));
+    const int64_t size = args.integer("--size", 512, 16, 4096);
+    const bool codecs = args.flag("--codecs");
+    args.finish();
     const fs::path dir = fs::temp_directory_path() / "cryoatlas_bench_entry_blob";
     fs::create_directories(dir);
 

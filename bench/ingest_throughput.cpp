@@ -10,6 +10,7 @@
 #include <string>
 
 #include "atlas/core/parallel.h"
+#include "bench_arguments.h"
 #include "bench_support.h"
 #include "ingest/phantom.h"
 #include "ingest/slice_stack.h"
@@ -46,11 +47,10 @@ void compare(const std::string& label, const std::vector<fs::path>& files, int r
 }  // namespace
 
 int main(int argc, char** argv) {
-    int threads = 0, runs = 5;
-    for (int i = 1; i + 1 < argc; i += 2) {
-        if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
-        if (!std::strcmp(argv[i], "--runs")) runs = std::atoi(argv[i + 1]);
-    }
+    bench::Arguments args(argc, argv, "[--threads N] [--runs R]");
+    const int threads = int(args.integer("--threads", 0, 0, 1024));
+    const int runs = int(args.integer("--runs", 5, 1, 1000));
+    args.finish();
     ThreadLimit limit(threads);
     std::printf("ingest throughput, median of %d runs, %d thread(s)\n", runs, ThreadLimit::current());
 

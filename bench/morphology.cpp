@@ -24,6 +24,7 @@
 
 #include "atlas/core/parallel.h"
 #include "bench_masks.h"
+#include "bench_arguments.h"
 #include "bench_support.h"
 #include "segment/morphology.h"
 
@@ -61,12 +62,10 @@ double seconds(const std::chrono::steady_clock::time_point& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    int64_t n = 512;
-    int runs = 5;
-    for (int i = 1; i + 1 < argc; i += 2) {
-        if (!std::strcmp(argv[i], "--size")) n = std::atoll(argv[i + 1]);
-        if (!std::strcmp(argv[i], "--runs")) runs = std::atoi(argv[i + 1]);
-    }
+    bench::Arguments args(argc, argv, "[--size N] [--runs R]");
+    const int64_t n = args.integer("--size", 512, 16, 4096);
+    const int runs = int(args.integer("--runs", 5, 1, 1000));
+    args.finish();
     openvdb::initialize();
     const auto t0 = std::chrono::steady_clock::now();
     const Mask mask = blobMask(n, 0.30, 2, 1);

@@ -29,6 +29,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench_arguments.h"
 #include "bench_support.h"
 #include "child_process.h"
 #include "six_step_recipe.h"
@@ -237,35 +238,18 @@ bool measureRenders(const std::string& bin, const std::string& mpirun, const Set
 }  // namespace
 
 int main(int argc, char** argv) {
+    Arguments args(
+        argc, argv, "[--size X,Y,Z] [--weak-depth D] [--max-np N] [--runs R] [--dir DIR] [--keep]");
     int64_t size[3] = {1024, 1024, 512};
-    int64_t weakDepth = 128;
-    int maxNp = 4, runs = 3;
-    fs::path dir = fs::temp_directory_path() / "cryoatlas-bench-mpi";
-    bool keep = false;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        if (a == "--size" && i + 1 < argc) {
-            if (!parseSize(argv[++i], size)) {
-                std::fprintf(stderr, "bench_mpi: --size X,Y,Z\n");
-                return 2;
-            }
-        } else if (a == "--weak-depth" && i + 1 < argc) {
-            weakDepth = std::atoll(argv[++i]);
-        } else if (a == "--max-np" && i + 1 < argc) {
-            maxNp = std::atoi(argv[++i]);
-        } else if (a == "--runs" && i + 1 < argc) {
-            runs = std::max(1, std::atoi(argv[++i]));
-        } else if (a == "--dir" && i + 1 < argc) {
-            dir = argv[++i];
-        } else if (a == "--keep") {
-            keep = true;
-        } else {
-            std::fprintf(stderr,
-                         "usage: bench_mpi [--size X,Y,Z] [--weak-depth D] [--max-np N] [--runs R] "
-                         "[--dir DIR] [--keep]\n");
-            return 2;
-        }
-    }
+    if (const auto s = args.text("--size"); s && !parseSize(s->c_str(), size))
+        args.fail("--size " + *s + ": expected X,Y,Z");
+    const int64_t weakDepth = args.integer("--weak-depth", 128, 1);
+    const int maxNp = int(args.integer("--max-np", 4, 1, 64));
+    const int runs = int(args.integer("--runs", 3, 1, 1000));
+    const fs::path dir =
+        args.text("--dir").value_or((fs::temp_directory_path() / "cryoatlas-bench-mpi").string());
+    const bool keep = args.flag("--keep");
+    args.finish();
     const std::string mpirun = mpirunPath();
     if (mpirun.empty()) {
         std::printf("bench_mpi: no mpirun (Debian's openmpi-bin): skipped\n");

@@ -17,6 +17,7 @@
 
 #include "atlas/core/hash.h"
 #include "atlas/core/parallel.h"
+#include "bench_arguments.h"
 #include "bench_support.h"
 #include "ingest/nrrd.h"
 #include "ingest/phantom.h"
@@ -46,9 +47,9 @@ double peakMiB() {
 }  // namespace
 
 int main(int argc, char** argv) {
-    int threads = 0;
-    for (int i = 1; i + 1 < argc; ++i)
-        if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
+    bench::Arguments args(argc, argv, "[--threads N]");
+    const int threads = int(args.integer("--threads", 0, 0, 1024));
+    args.finish();
     ThreadLimit limit(threads);
 
     const fs::path tmp = fs::temp_directory_path() / ("cryoatlas-bench-recipe-" + std::to_string(getpid()));

@@ -15,6 +15,7 @@
 #include <fstream>
 #include <string>
 
+#include "bench_arguments.h"
 #include "render/image_output.h"
 #include "render_truth.h"
 
@@ -79,14 +80,13 @@ void writeSvg(const std::string& file, const std::vector<std::string>& names,
 }  // namespace
 
 int main(int argc, char** argv) {
-    int size = 512;
-    std::string csv = "bench_render.csv", svg = "bench_render.svg", only;
-    for (int i = 1; i + 1 < argc; i += 2) {
-        if (!std::strcmp(argv[i], "--size")) size = std::atoi(argv[i + 1]);
-        else if (!std::strcmp(argv[i], "--csv")) csv = argv[i + 1];
-        else if (!std::strcmp(argv[i], "--svg")) svg = argv[i + 1];
-        else if (!std::strcmp(argv[i], "--only")) only = argv[i + 1];
-    }
+    bench::Arguments args(argc, argv,
+                          "[--size N] [--csv FILE] [--svg FILE] [--only TEXT (settings whose name has it)]");
+    const int size = int(args.integer("--size", 512, 16, 16384));
+    const std::string csv = args.text("--csv").value_or("bench_render.csv");
+    const std::string svg = args.text("--svg").value_or("bench_render.svg");
+    const std::string only = args.text("--only").value_or("");
+    args.finish();
     try {
         const ingest::Phantom phantom = ingest::makePhantom(ingest::PhantomOptions{});
         const std::vector<std::string> names = {"liver", "kidney_left", "kidney_right", "heart",

@@ -170,9 +170,8 @@ double secondsOf(const std::function<void()>& fn) { return medianSeconds(1, fn);
 }  // namespace
 
 int main(int argc, char** argv) {
-    PeerArgs args;
-    args.out = fs::temp_directory_path() / "cryoatlas_bench_render_mesh_peer";
-    if (!parsePeerArgs(argc, argv, args)) return 2;
+    const PeerArgs args = parsePeerArgs(
+        argc, argv, fs::temp_directory_path() / "cryoatlas_bench_render_mesh_peer");
     const int runs = args.runs, width = args.width, height = args.height;
     const tbb::global_control threads(tbb::global_control::max_allowed_parallelism, kThreads);
     initializeOpenVdb();

@@ -158,9 +158,8 @@ Frame renderPeer(const std::vector<PeerEntry>& peer, const render::Camera& camer
 }  // namespace
 
 int main(int argc, char** argv) {
-    bench::PeerArgs args;
-    args.out = fs::temp_directory_path() / "cryoatlas_bench_render_peer";
-    if (!bench::parsePeerArgs(argc, argv, args)) return 2;
+    const bench::PeerArgs args = bench::parsePeerArgs(
+        argc, argv, fs::temp_directory_path() / "cryoatlas_bench_render_peer");
     const int runs = args.runs, width = args.width, height = args.height;
     const fs::path out = args.out;
     initializeOpenVdb();

@@ -45,6 +45,7 @@
 #include "atlas/core/error.h"
 #include "atlas/core/mask.h"
 #include "atlas/core/mask_grid.h"
+#include "bench_arguments.h"
 #include "ingest/phantom.h"
 #include "render/camera.h"
 #include "render/entry_grid.h"
@@ -332,18 +333,22 @@ struct PeerArgs {
     std::filesystem::path out;
 };
 
-inline bool parsePeerArgs(int argc, char** argv, PeerArgs& a) {
-    for (int i = 1; i + 1 < argc; i += 2) {
-        if (!std::strcmp(argv[i], "--runs")) a.runs = std::max(5, std::atoi(argv[i + 1]));
-        if (!std::strcmp(argv[i], "--size") &&
-            (std::sscanf(argv[i + 1], "%dx%d", &a.width, &a.height) != 2 || a.width < 1 ||
-             a.height < 1)) {
-            std::fprintf(stderr, "--size: expected WxH, got %s\n", argv[i + 1]);
-            return false;
-        }
-        if (!std::strcmp(argv[i], "--out")) a.out = argv[i + 1];
+/// The peer benchmarks' command line (bench_arguments.h: --help, one error line and exit 2);
+/// --out defaults to `out`.
+inline PeerArgs parsePeerArgs(int argc, char** argv, const std::filesystem::path& out) {
+    Arguments args(argc, argv, "[--runs R (at least 5)] [--size WxH] [--out DIR]");
+    PeerArgs a;
+    a.out = out;
+    a.runs = int(args.integer("--runs", a.runs, 5, 1000));
+    if (const auto size = args.text("--size")) {
+        const size_t x = size->find('x');
+        if (x == std::string::npos) args.fail("--size " + *size + ": expected WxH");
+        a.width = int(args.integerFrom("--size width", size->substr(0, x), 1, 16384));
+        a.height = int(args.integerFrom("--size height", size->substr(x + 1), 1, 16384));
     }
-    return true;
+    if (const auto out = args.text("--out")) a.out = *out;
+    args.finish();
+    return a;
 }
 
 /// The phantom's nine organs, as both sides of every peer benchmark get them.

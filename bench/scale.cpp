@@ -48,6 +48,7 @@
 #include "atlas/app/source_views.h"
 #include "atlas/core/image_file.h"
 #include "atlas/core/mask_grid.h"
+#include "bench_arguments.h"
 #include "bench_support.h"
 #include "brick_layout.h"
 #include "child_process.h"
@@ -175,33 +176,17 @@ void row(const char* what, double mbps, double boundMbps, const char* goal) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    Arguments args(argc, argv,
+                          "[--size X,Y,Z] [--ingest-slices N] [--dir DIR] [--threads N] [--keep]");
     int64_t size[3] = {2048, 1216, 5189};
-    int64_t ingestSlices = 600;
-    std::string threads = "0";
-    fs::path dir = fs::temp_directory_path() / "cryoatlas-bench-scale";
-    bool keep = false;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        if (a == "--size" && i + 1 < argc) {
-            if (!parseSize(argv[++i], size)) {
-                std::fprintf(stderr, "bench_scale: --size X,Y,Z\n");
-                return 2;
-            }
-        } else if (a == "--ingest-slices" && i + 1 < argc) {
-            ingestSlices = std::atoll(argv[++i]);
-        } else if (a == "--dir" && i + 1 < argc) {
-            dir = argv[++i];
-        } else if (a == "--threads" && i + 1 < argc) {
-            threads = argv[++i];
-        } else if (a == "--keep") {
-            keep = true;
-        } else {
-            std::fprintf(stderr,
-                         "usage: bench_scale [--size X,Y,Z] [--ingest-slices N] [--dir DIR] "
-                         "[--threads N] [--keep]\n");
-            return 2;
-        }
-    }
+    if (const auto s = args.text("--size"); s && !parseSize(s->c_str(), size))
+        args.fail("--size " + *s + ": expected X,Y,Z");
+    int64_t ingestSlices = args.integer("--ingest-slices", 600, 1);
+    const std::string threads = std::to_string(args.integer("--threads", 0, 0, 1024));
+    const fs::path dir = args.text("--dir").value_or(
+        (fs::temp_directory_path() / "cryoatlas-bench-scale").string());
+    const bool keep = args.flag("--keep");
+    args.finish();
     ingestSlices = std::min(ingestSlices, size[2]);
     const uint64_t sliceBytes = uint64_t(size[0] * size[1]) * 3;
     const uint64_t blobBytes = sliceBytes * uint64_t(size[2]);

@@ -32,6 +32,7 @@
 
 #include "atlas/core/parallel.h"
 #include "bench_masks.h"
+#include "bench_arguments.h"
 #include "bench_support.h"
 #include "itk_peer.h"
 #include "segment/components.h"
@@ -99,13 +100,11 @@ void print(int threads, const Row& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    int64_t n = 512;
-    int runs = 5, peerRuns = 3;
-    for (int i = 1; i + 1 < argc; i += 2) {
-        if (!std::strcmp(argv[i], "--size")) n = std::atoll(argv[i + 1]);
-        if (!std::strcmp(argv[i], "--runs")) runs = std::atoi(argv[i + 1]);
-        if (!std::strcmp(argv[i], "--peer-runs")) peerRuns = std::atoi(argv[i + 1]);
-    }
+    bench::Arguments args(argc, argv, "[--size N] [--runs R] [--peer-runs P]");
+    const int64_t n = args.integer("--size", 512, 16, 4096);
+    const int runs = int(args.integer("--runs", 5, 1, 1000));
+    const int peerRuns = int(args.integer("--peer-runs", 3, 1, 1000));
+    args.finish();
     std::setvbuf(stdout, nullptr, _IOLBF, 0);  // figures appear as they are measured
     const auto t0 = std::chrono::steady_clock::now();
     const Mask mask = blobMask(n, 0.30, 0, 1);

@@ -39,6 +39,7 @@
 #include "atlas/app/demo.h"
 #include "atlas/app/source_io.h"
 #include "atlas/core/hash.h"
+#include "bench_arguments.h"
 #include "bench_support.h"
 #include "ingest/phantom.h"
 
@@ -223,12 +224,10 @@ std::string fmt(const char* f, double a, double b = 0) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    int clients = 20;
-    double seconds = 30;
-    for (int i = 1; i + 1 < argc; i += 2) {
-        if (!std::strcmp(argv[i], "--clients")) clients = std::max(1, std::atoi(argv[i + 1]));
-        if (!std::strcmp(argv[i], "--seconds")) seconds = std::clamp(std::atof(argv[i + 1]), 1.0, 600.0);
-    }
+    cryoatlas::bench::Arguments args(argc, argv, "[--clients N] [--seconds S]");
+    const int clients = int(args.integer("--clients", 20, 1, 1000));
+    const double seconds = args.number("--seconds", 30, 1, 600);
+    args.finish();
     const fs::path dir = fs::temp_directory_path() / ("cryoatlas-bench-server-" + std::to_string(getpid()));
     fs::remove_all(dir);
     struct Cleanup {

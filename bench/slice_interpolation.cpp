@@ -16,6 +16,7 @@
 #include <cstring>
 
 #include "atlas/core/parallel.h"
+#include "bench_arguments.h"
 #include "bench_support.h"
 #include "segment/slice_interpolation.h"
 
@@ -50,9 +51,9 @@ double dice(const Mask& a, const Mask& b) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    int runs = 5;
-    for (int i = 1; i + 1 < argc; i += 2)
-        if (!std::strcmp(argv[i], "--runs")) runs = std::atoi(argv[i + 1]);
+    bench::Arguments args(argc, argv, "[--runs R]");
+    const int runs = int(args.integer("--runs", 5, 1, 1000));
+    args.finish();
 
     Geometry g;
     g.spacing = {0.33, 0.33, 1.0};
