@@ -1,8 +1,11 @@
 // The pieces of the run-based connected-component labelling (components.cpp) that more than one
 // labelling needs: the in-memory labelling of a whole mask, and the streaming one by z-slabs
 // (slab_components.h), which joins the runs of a slab's first plane to the previous slab's last
-// plane exactly as the in-memory labelling joins the rows of consecutive z. Sharing the neighbour
-// table and the touching-run merge is what keeps both partitions identical. Internal to segment.
+// plane exactly as the in-memory labelling joins the rows of consecutive z. Both join the pairs
+// of runs that touch under the shared neighbour table and tolerance (the in-memory labelling
+// finds the overlapping pairs of tolerance 0 from the rows' mask words, which gives the same
+// pairs as the touching-run merge), which is what keeps both partitions identical. Internal to
+// segment.
 #pragma once
 
 #include <cstdint>

@@ -111,6 +111,50 @@ inline void joinRows(const RunLabelling& t, uint32_t* parent, int64_t cur, int64
                         });
 }
 
+// The same for tolerance 0, from the rows' mask words instead of their run lists: two runs
+// overlap iff they share a voxel, so the overlapping pairs are exactly the runs of a & b, one
+// pair per run; each pair's run indices are the number of run starts up to the overlap's start
+// in each row (popcounts). On fragmented masks this visits the pairs alone, where the two-pointer
+// merge takes a data-dependent step for every run of both rows; the union is the same, in the
+// same order, so the roots (and so the labels) come out identical.
+CRYOATLAS_POPCNT_CLONES void joinOverlappingRows(const RunLabelling& t, uint32_t* parent,
+                                                 int64_t cur, int64_t nb, const uint64_t* a,
+                                                 const uint64_t* b, int64_t words) {
+    uint32_t ca = uint32_t(t.rowStart[size_t(cur)]), cb = uint32_t(t.rowStart[size_t(nb)]);
+    uint64_t carryA = 0, carryB = 0, carryAb = 0;
+    uint32_t ci = ~uint32_t(0), cj = ~uint32_t(0), ri = 0, rj = 0;
+    for (int64_t w = 0; w < words; ++w) {
+        const uint64_t wa = a[w], wb = b[w], ab = wa & wb;
+        const uint64_t startsA = edges(wa, carryA).starts, startsB = edges(wb, carryB).starts;
+        for (uint64_t segments = edges(ab, carryAb).starts; segments; segments &= segments - 1) {
+            const int p = std::countr_zero(segments);
+            const uint64_t upTo = p == 63 ? ~uint64_t(0) : (uint64_t(2) << p) - 1;
+            const uint32_t i = ca + uint32_t(std::popcount(startsA & upTo)) - 1;
+            const uint32_t j = cb + uint32_t(std::popcount(startsB & upTo)) - 1;
+            if (i != ci) {
+                ci = i;
+                ri = findRoot(parent, i);
+            }
+            if (j != cj) {
+                cj = j;
+                rj = findRoot(parent, j);
+            }
+            if (ri < rj) {
+                parent[rj] = ri;
+                rj = ri;
+            } else if (rj < ri) {
+                parent[ri] = rj;
+                ri = rj;
+            }
+        }
+        ca += uint32_t(std::popcount(startsA));
+        cb += uint32_t(std::popcount(startsB));
+        carryA = wa >> 63;
+        carryB = wb >> 63;
+        carryAb = ab >> 63;
+    }
+}
+
 RunLabelling labelRuns(const Mask& mask, Connectivity connectivity, bool threaded) {
     if (mask.dim(0) >= (int64_t(1) << 32))
         throw InputError("mask " + formatDims(mask.dims()) +
@@ -137,7 +181,11 @@ RunLabelling labelRuns(const Mask& mask, Connectivity connectivity, bool threade
             if (boundaryOnly && nb.dz == 0) continue;
             const int64_t yy = y + nb.dy, zz = z + nb.dz;
             if (yy < 0 || yy >= ny || zz < zMin) continue;
-            joinRows(t, parent, cur, yy + ny * zz, nb.tolerance);
+            if (nb.tolerance == 0)
+                joinOverlappingRows(t, parent, cur, yy + ny * zz, mask.row(y, z), mask.row(yy, zz),
+                                    mask.wordsPerRow());
+            else
+                joinRows(t, parent, cur, yy + ny * zz, nb.tolerance);
         }
     };
     parallelChunks(
