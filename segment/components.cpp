@@ -119,11 +119,11 @@ inline void joinRows(const RunLabelling& t, uint32_t* parent, int64_t cur, int64
 // same order, so the roots (and so the labels) come out identical.
 CRYOATLAS_POPCNT_CLONES void joinOverlappingRows(const RunLabelling& t, uint32_t* parent,
                                                  int64_t cur, int64_t nb, const uint64_t* a,
-                                                 const uint64_t* b, int64_t words) {
+                                                 const uint64_t* b, int64_t first, int64_t last) {
     uint32_t ca = uint32_t(t.rowStart[size_t(cur)]), cb = uint32_t(t.rowStart[size_t(nb)]);
     uint64_t carryA = 0, carryB = 0, carryAb = 0;
     uint32_t ci = ~uint32_t(0), cj = ~uint32_t(0), ri = 0, rj = 0;
-    for (int64_t w = 0; w < words; ++w) {
+    for (int64_t w = first; w <= last; ++w) {
         const uint64_t wa = a[w], wb = b[w], ab = wa & wb;
         const uint64_t startsA = edges(wa, carryA).starts, startsB = edges(wb, carryB).starts;
         for (uint64_t segments = edges(ab, carryAb).starts; segments; segments &= segments - 1) {
@@ -155,6 +155,88 @@ CRYOATLAS_POPCNT_CLONES void joinOverlappingRows(const RunLabelling& t, uint32_t
     }
 }
 
+// The same for tolerance 1 (diagonal neighbours too), from the mask words: A touches B iff A
+// meets B grown by a voxel on each side, so every touching pair shows in a run S of a & d, where
+// d is b grown by a voxel (its runs may merge runs of b). S lies in one run A of a, and the runs
+// B of b that touch A through S are an interval of indices: those with b1 >= s0 (counted by b's
+// run ends before s0) and b0 <= s1 (b's run starts up to s1). Roots are the smallest member of
+// their set whatever the order of the unions, so the labels are those of the merge.
+CRYOATLAS_POPCNT_CLONES void joinTouchingRows(const RunLabelling& t, uint32_t* parent, int64_t cur,
+                                              int64_t nb, const uint64_t* a, const uint64_t* b,
+                                              int64_t first, int64_t last, int64_t words) {
+    const uint32_t baseB = uint32_t(t.rowStart[size_t(nb)]);
+    uint32_t ca = uint32_t(t.rowStart[size_t(cur)]), startsBefore = 0, endsBefore = 0;
+    uint64_t carryA = 0, carryB = 0, carryAd = 0;
+    uint32_t i = 0, jFirst = 0, ci = ~uint32_t(0), cj = ~uint32_t(0), ri = 0, rj = 0;
+    auto join = [&](uint32_t jLast) {
+        if (i != ci) {
+            ci = i;
+            ri = findRoot(parent, i);
+        }
+        for (uint32_t j = jFirst; j <= jLast; ++j) {
+            if (j != cj) {
+                cj = j;
+                rj = findRoot(parent, j);
+            }
+            if (ri < rj) {
+                parent[rj] = ri;
+                rj = ri;
+            } else if (rj < ri) {
+                parent[ri] = rj;
+                ri = rj;
+            }
+        }
+    };
+    for (int64_t w = first; w <= last; ++w) {
+        const uint64_t wa = a[w], wb = b[w];
+        const uint64_t below = w > 0 ? b[w - 1] >> 63 : 0, above = w + 1 < words ? b[w + 1] << 63 : 0;
+        const uint64_t ad = wa & (wb | (wb << 1) | below | (wb >> 1) | above);
+        const Edges ea = edges(wa, carryA), eb = edges(wb, carryB), segments = edges(ad, carryAd);
+        for (uint64_t events = segments.starts | segments.ends; events; events &= events - 1) {
+            const int p = std::countr_zero(events);
+            const uint64_t bit = uint64_t(1) << p;
+            if (segments.starts & bit) {
+                i = ca + uint32_t(std::popcount(ea.starts & (bit | (bit - 1)))) - 1;
+                jFirst = baseB + endsBefore + uint32_t(std::popcount(eb.ends & (bit - 1)));
+            } else {
+                join(baseB + startsBefore + uint32_t(std::popcount(eb.starts & (bit | (bit - 1)))) -
+                     1);
+            }
+        }
+        ca += uint32_t(std::popcount(ea.starts));
+        startsBefore += uint32_t(std::popcount(eb.starts));
+        endsBefore += uint32_t(std::popcount(eb.ends));
+        carryA = wa >> 63;
+        carryB = wb >> 63;
+        carryAd = ad >> 63;
+    }
+    // A run of a & d that reaches past `last`: every run of b starts before its end.
+    if (carryAd) join(baseB + startsBefore - 1);
+}
+
+// Joins row `cur` to an earlier neighbour row `nb` at `tolerance` (rows a and b of the mask).
+// The merge of the run lists takes a step per run of both rows, the word joins a step per word
+// of the rows' span plus one per pair: the merge is cheaper for long runs (organ-like masks, a
+// few runs a row), the words for fragmented ones (white noise, a run every 4 voxels). The span
+// starts at the first word of either row, so neither row has a run before it.
+void joinRowPair(const RunLabelling& t, uint32_t* parent, int64_t cur, int64_t nb,
+                 uint32_t tolerance, const uint64_t* a, const uint64_t* b, int64_t words) {
+    const int64_t ia = t.rowStart[size_t(cur)], na = t.rowStart[size_t(cur + 1)] - ia;
+    const int64_t ib = t.rowStart[size_t(nb)], nbRuns = t.rowStart[size_t(nb + 1)] - ib;
+    if (na == 0 || nbRuns == 0) return;
+    const int64_t first = int64_t(std::min(t.runs[size_t(ia)].x0, t.runs[size_t(ib)].x0)) >> 6;
+    const int64_t last = (int64_t(std::max(t.runs[size_t(ia + na - 1)].x1,
+                                           t.runs[size_t(ib + nbRuns - 1)].x1)) -
+                          1) >> 6;
+    constexpr int64_t kRunsPerWord = 4;
+    if (na + nbRuns <= kRunsPerWord * (last - first + 1))
+        joinRows(t, parent, cur, nb, tolerance);
+    else if (tolerance == 0)
+        joinOverlappingRows(t, parent, cur, nb, a, b, first, last);
+    else
+        joinTouchingRows(t, parent, cur, nb, a, b, first, last, words);
+}
+
 RunLabelling labelRuns(const Mask& mask, Connectivity connectivity, bool threaded) {
     if (mask.dim(0) >= (int64_t(1) << 32))
         throw InputError("mask " + formatDims(mask.dims()) +
@@ -181,11 +263,8 @@ RunLabelling labelRuns(const Mask& mask, Connectivity connectivity, bool threade
             if (boundaryOnly && nb.dz == 0) continue;
             const int64_t yy = y + nb.dy, zz = z + nb.dz;
             if (yy < 0 || yy >= ny || zz < zMin) continue;
-            if (nb.tolerance == 0)
-                joinOverlappingRows(t, parent, cur, yy + ny * zz, mask.row(y, z), mask.row(yy, zz),
-                                    mask.wordsPerRow());
-            else
-                joinRows(t, parent, cur, yy + ny * zz, nb.tolerance);
+            joinRowPair(t, parent, cur, yy + ny * zz, nb.tolerance, mask.row(y, z),
+                        mask.row(yy, zz), mask.wordsPerRow());
         }
     };
     parallelChunks(
