@@ -82,32 +82,43 @@ void extractRuns(const Mask& mask, RunLabelling& out, bool threaded) {
         threaded);
 }
 
-// Joins the runs of row `cur` to the touching runs of an earlier neighbour row `nb`. The roots
-// of the two current runs are cached (the pairs come in merge order): only this loop links roots
-// of these rows' sets here, and after a link both caches hold the new (smaller) root.
+// Links the sets of run i of a row and run j of an earlier neighbour row, for the joins below.
+// Both roots are cached between calls, since consecutive pairs share a run (the pairs come in x
+// order): only the join of this row pair links these sets meanwhile, and after a link both
+// caches hold the new (smaller) root.
+struct RowPairUnion {
+    uint32_t* parent;
+    uint32_t ci = ~uint32_t(0), cj = ~uint32_t(0), ri = 0, rj = 0;
+
+    void operator()(uint32_t i, uint32_t j) {
+        if (i != ci) {
+            ci = i;
+            ri = findRoot(parent, i);
+        }
+        if (j != cj) {
+            cj = j;
+            rj = findRoot(parent, j);
+        }
+        if (ri < rj) {
+            parent[rj] = ri;
+            rj = ri;
+        } else if (rj < ri) {
+            parent[ri] = rj;
+            ri = rj;
+        }
+    }
+};
+
+// Joins the runs of row `cur` to the touching runs of an earlier neighbour row `nb`, by the
+// merge of their run lists.
 inline void joinRows(const RunLabelling& t, uint32_t* parent, int64_t cur, int64_t nb,
                      uint32_t tol) {
     const int64_t ib = t.rowStart[size_t(cur)], jb = t.rowStart[size_t(nb)];
     const Run* runs = t.runs.data();
-    int64_t ci = -1, cj = -1;
-    uint32_t ri = 0, rj = 0;
+    RowPairUnion join{parent};
     forEachTouchingPair(runs + ib, t.rowStart[size_t(cur + 1)] - ib, runs + jb,
                         t.rowStart[size_t(nb + 1)] - jb, tol, [&](int64_t i, int64_t j) {
-                            if (i != ci) {
-                                ci = i;
-                                ri = findRoot(parent, uint32_t(ib + i));
-                            }
-                            if (j != cj) {
-                                cj = j;
-                                rj = findRoot(parent, uint32_t(jb + j));
-                            }
-                            if (ri < rj) {
-                                parent[rj] = ri;
-                                rj = ri;
-                            } else if (rj < ri) {
-                                parent[ri] = rj;
-                                ri = rj;
-                            }
+                            join(uint32_t(ib + i), uint32_t(jb + j));
                         });
 }
 
@@ -122,30 +133,15 @@ CRYOATLAS_POPCNT_CLONES void joinOverlappingRows(const RunLabelling& t, uint32_t
                                                  const uint64_t* b, int64_t first, int64_t last) {
     uint32_t ca = uint32_t(t.rowStart[size_t(cur)]), cb = uint32_t(t.rowStart[size_t(nb)]);
     uint64_t carryA = 0, carryB = 0, carryAb = 0;
-    uint32_t ci = ~uint32_t(0), cj = ~uint32_t(0), ri = 0, rj = 0;
+    RowPairUnion join{parent};
     for (int64_t w = first; w <= last; ++w) {
         const uint64_t wa = a[w], wb = b[w], ab = wa & wb;
         const uint64_t startsA = edges(wa, carryA).starts, startsB = edges(wb, carryB).starts;
         for (uint64_t segments = edges(ab, carryAb).starts; segments; segments &= segments - 1) {
             const int p = std::countr_zero(segments);
             const uint64_t upTo = p == 63 ? ~uint64_t(0) : (uint64_t(2) << p) - 1;
-            const uint32_t i = ca + uint32_t(std::popcount(startsA & upTo)) - 1;
-            const uint32_t j = cb + uint32_t(std::popcount(startsB & upTo)) - 1;
-            if (i != ci) {
-                ci = i;
-                ri = findRoot(parent, i);
-            }
-            if (j != cj) {
-                cj = j;
-                rj = findRoot(parent, j);
-            }
-            if (ri < rj) {
-                parent[rj] = ri;
-                rj = ri;
-            } else if (rj < ri) {
-                parent[ri] = rj;
-                ri = rj;
-            }
+            join(ca + uint32_t(std::popcount(startsA & upTo)) - 1,
+                 cb + uint32_t(std::popcount(startsB & upTo)) - 1);
         }
         ca += uint32_t(std::popcount(startsA));
         cb += uint32_t(std::popcount(startsB));
@@ -167,25 +163,10 @@ CRYOATLAS_POPCNT_CLONES void joinTouchingRows(const RunLabelling& t, uint32_t* p
     const uint32_t baseB = uint32_t(t.rowStart[size_t(nb)]);
     uint32_t ca = uint32_t(t.rowStart[size_t(cur)]), startsBefore = 0, endsBefore = 0;
     uint64_t carryA = 0, carryB = 0, carryAd = 0;
-    uint32_t i = 0, jFirst = 0, ci = ~uint32_t(0), cj = ~uint32_t(0), ri = 0, rj = 0;
-    auto join = [&](uint32_t jLast) {
-        if (i != ci) {
-            ci = i;
-            ri = findRoot(parent, i);
-        }
-        for (uint32_t j = jFirst; j <= jLast; ++j) {
-            if (j != cj) {
-                cj = j;
-                rj = findRoot(parent, j);
-            }
-            if (ri < rj) {
-                parent[rj] = ri;
-                rj = ri;
-            } else if (rj < ri) {
-                parent[ri] = rj;
-                ri = rj;
-            }
-        }
+    uint32_t i = 0, jFirst = 0;
+    RowPairUnion join{parent};
+    auto joinInterval = [&](uint32_t jLast) {
+        for (uint32_t j = jFirst; j <= jLast; ++j) join(i, j);
     };
     for (int64_t w = first; w <= last; ++w) {
         const uint64_t wa = a[w], wb = b[w];
@@ -199,8 +180,8 @@ CRYOATLAS_POPCNT_CLONES void joinTouchingRows(const RunLabelling& t, uint32_t* p
                 i = ca + uint32_t(std::popcount(ea.starts & (bit | (bit - 1)))) - 1;
                 jFirst = baseB + endsBefore + uint32_t(std::popcount(eb.ends & (bit - 1)));
             } else {
-                join(baseB + startsBefore + uint32_t(std::popcount(eb.starts & (bit | (bit - 1)))) -
-                     1);
+                joinInterval(baseB + startsBefore +
+                             uint32_t(std::popcount(eb.starts & (bit | (bit - 1)))) - 1);
             }
         }
         ca += uint32_t(std::popcount(ea.starts));
@@ -211,7 +192,7 @@ CRYOATLAS_POPCNT_CLONES void joinTouchingRows(const RunLabelling& t, uint32_t* p
         carryAd = ad >> 63;
     }
     // A run of a & d that reaches past `last`: every run of b starts before its end.
-    if (carryAd) join(baseB + startsBefore - 1);
+    if (carryAd) joinInterval(baseB + startsBefore - 1);
 }
 
 // Joins row `cur` to an earlier neighbour row `nb` at `tolerance` (rows a and b of the mask).
