@@ -5,7 +5,6 @@
 //   bench_ingest_throughput [--threads N] [--runs R]
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <string>
 

@@ -11,7 +11,6 @@
 // BENCH_RENDER_IMAGES=1 in the environment, also each row's frame as <masks>_<row>.png.
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <fstream>
 #include <string>
 

@@ -13,7 +13,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 
 #include "atlas/core/parallel.h"
 #include "bench_arguments.h"
