@@ -310,6 +310,26 @@ double refine(const Context& ctx, const EntryRay& er, double ta, double tb, doub
     return std::clamp(t, lo, hi);
 }
 
+/// Whether a sample of the march whose interpolated mask reaches 0.5 lies on the entry. Next to
+/// a structure a few voxels thick or more, the interpolated mask's 0.5 level bulges out past the
+/// filtered mask's at the corners of the voxel staircase, by up to about half a voxel; a ray
+/// grazing a silhouette meets those bulges, which would draw a fringe around the structure. So
+/// the sample counts where the filtered mask reaches 0.5 as well, or where it reaches 0.5 nowhere
+/// within a voxel (one voxel further along the ray, nor one voxel along either way of each index
+/// axis): a structure about a voxel thin, whose surface is the interpolated mask's. A pure
+/// function of the position, so that parts of z agree on every sample.
+bool onEntry(const EntryGrid& g, const EntryRay& er, const glm::dvec3& p) {
+    if (g.filtered(p) >= 0.5) return true;
+    if (g.filtered(p + er.d / er.len) >= 0.5) return false;
+    for (int a = 0; a < 3; ++a)
+        for (const double s : {-1.0, 1.0}) {
+            glm::dvec3 q = p;
+            q[a] += s;
+            if (g.filtered(q) >= 0.5) return false;
+        }
+    return true;
+}
+
 /// Samples [kFirst, kEnd) of an entry's march: sample k is at tStart + k h, whichever part of z
 /// takes it.
 struct SampleRange {
@@ -366,8 +386,9 @@ std::optional<Hit> marchRefined(const Context& ctx, const EntryRay& er, double t
             if (t >= tOut) return true;
             if (t > tEnd) return false;
             ++n.samples;
-            const double v = g.interpolatedIn(view, er.o + t * er.d);
-            if (v >= 0.5) {
+            const glm::dvec3 p = er.o + t * er.d;
+            const double v = g.interpolatedIn(view, p);
+            if (v >= 0.5 && onEntry(g, er, p)) {
                 Hit hit;
                 hit.sample = k;
                 if (!havePrev) {

@@ -6,7 +6,10 @@
 // stays in world mm): step through the occupied octants of the occupied dual bricks of its mask
 // (entry_grid.h) with a fixed number of samples per voxel along the ray's own direction, so
 // anisotropic voxels cost no more than cubes. The first sample whose interpolated mask reaches
-// 0.5 closes the bracket [last outside, first inside]; the surface is then located inside it:
+// 0.5, and whose filtered mask does too unless the structure is about a voxel thin (ray_caster.cpp,
+// onEntry: the bulges of the interpolated level at the voxel staircase would fringe every
+// silhouette), closes the bracket [last outside, first inside]; the surface is then located
+// inside it:
 //  - colour entries: the colours RGB1, RGB2 at the ends of the (sub-)bracket where the
 //    interpolated colour enters the ellipsoid set; the surface is where the straight RGB line
 //    crosses the nearest ellipsoid (the quadratic in the cancellation-free form);

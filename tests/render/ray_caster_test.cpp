@@ -696,6 +696,13 @@ TEST(RayCasterStability, GrazingRaysTangentToTheSphere) {
             EXPECT_EQ(failures, 0) << first;
             std::printf("[ figures  ] grazing %s %s: %d of 1000 rays within 1e-2 voxel of the "
                         "tangent hit\n", kindName(kind), blocky ? "blocky" : "refined", hitsAtTangent);
+            // The rays within 1e-2 voxel of the tangent lie on the true silhouette: a surface
+            // without bias hits about half of them. The interpolated mask's 0.5 level alone,
+            // bulging at the staircase's corners, hit 875 to 925 of them.
+            if (!blocky) {
+                EXPECT_GE(hitsAtTangent, 250);
+                EXPECT_LE(hitsAtTangent, 750);
+            }
         }
 }
 
