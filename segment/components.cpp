@@ -227,7 +227,7 @@ RunLabelling labelRuns(const Mask& mask, Connectivity connectivity, bool threade
     t.dims = mask.dims();
     extractRuns(mask, t, threaded);
     const int64_t n = int64_t(t.runs.size()), ny = mask.dim(1), nz = mask.dim(2);
-    std::vector<uint32_t> parentStore(static_cast<size_t>(n));
+    std::vector<uint32_t, UninitialisedAllocator<uint32_t>> parentStore(static_cast<size_t>(n));
     uint32_t* parent = parentStore.data();
     parallelChunks(
         0, n, int64_t(1) << 20,

@@ -30,6 +30,7 @@
 #include <glm/glm.hpp>
 
 #include "atlas/core/mask.h"
+#include "atlas/core/uninitialised_allocator.h"
 #include "atlas/core/volume.h"
 
 namespace cryoatlas::segment {
@@ -47,11 +48,12 @@ struct ComponentLabels {
     std::vector<int64_t> sizes;
 };
 
-/// One run of set voxels x0 <= x < x1 of a row, and its component id (1-based).
+/// One run of set voxels x0 <= x < x1 of a row, and its component id (1-based). Trivial, so that
+/// a labelling's run list is allocated unwritten: its producer writes every field.
 struct ComponentRun {
-    uint32_t x0 = 0;
-    uint32_t x1 = 0;
-    uint32_t label = 0;
+    uint32_t x0;
+    uint32_t x1;
+    uint32_t label;
 };
 
 /// A run-length labelling: the same partition and ids as ComponentLabels in about 12 bytes per
@@ -61,7 +63,7 @@ struct ComponentRuns {
     /// Runs of row (y, z) are runs[rowStart[r]] .. runs[rowStart[r + 1] - 1], r = y + dims.y * z,
     /// in increasing x.
     std::vector<int64_t> rowStart;
-    std::vector<ComponentRun> runs;
+    std::vector<ComponentRun, UninitialisedAllocator<ComponentRun>> runs;
     int64_t count = 0;
     /// sizes[i] is the voxel count of component i + 1.
     std::vector<int64_t> sizes;
